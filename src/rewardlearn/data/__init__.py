@@ -1,0 +1,30 @@
+"""Trajectories, rollouts, counts along trajectories, and demonstration files."""
+
+from rewardlearn.data.io import (
+    SCHEMA_VERSION,
+    atomic_write_text,
+    load_trajectories,
+    save_trajectories,
+)
+from rewardlearn.data.rollouts import rollouts, sample_next_states
+from rewardlearn.data.trajectory import (
+    Trajectory,
+    empirical_occupancy,
+    feature_counts,
+    trajectory_features,
+    trajectory_returns,
+)
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "Trajectory",
+    "atomic_write_text",
+    "empirical_occupancy",
+    "feature_counts",
+    "load_trajectories",
+    "rollouts",
+    "sample_next_states",
+    "save_trajectories",
+    "trajectory_features",
+    "trajectory_returns",
+]

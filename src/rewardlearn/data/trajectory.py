@@ -1,0 +1,179 @@
+"""Trajectories and what is counted along them."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from rewardlearn._validation import as_float_array
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.planning._arrays import reward_to_internal
+
+__all__ = [
+    "Trajectory",
+    "empirical_occupancy",
+    "feature_counts",
+    "trajectory_features",
+    "trajectory_returns",
+]
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """One episode as aligned arrays of the states visited and the actions taken.
+
+    At step t the agent was in ``states[t]`` and took ``actions[t]``. For tabular MDPs
+    states and actions are integer indices; for other environments they may be arrays of
+    observations ``(T, ...)`` and actions ``(T, ...)``. When the episode ends in a terminal
+    state, that state is the last entry (with the action taken there, which collects
+    ``R(s, a)``) and ``terminated`` is True.
+
+    Attributes:
+        states: ``(T, ...)`` states visited.
+        actions: ``(T, ...)`` actions taken.
+        rewards: Optional ``(T,)`` rewards received.
+        terminated: Whether the episode ended in a terminal state.
+    """
+
+    states: np.ndarray
+    actions: np.ndarray
+    rewards: np.ndarray | None = None
+    terminated: bool = False
+
+    def __post_init__(self) -> None:
+        states = np.asarray(self.states)
+        actions = np.asarray(self.actions)
+        if states.ndim == 0 or actions.ndim == 0:
+            raise ValueError("states, actions: expected arrays with one entry per step")
+        if len(states) != len(actions):
+            raise ValueError(
+                f"states, actions: expected one action per state, got {len(states)} states and "
+                f"{len(actions)} actions"
+            )
+        object.__setattr__(self, "states", states)
+        object.__setattr__(self, "actions", actions)
+        if self.rewards is not None:
+            rewards = as_float_array(self.rewards, "rewards", ndim=1)
+            if len(rewards) != len(states):
+                raise ValueError(
+                    f"rewards: expected {len(states)} rewards (one per step), got {len(rewards)}"
+                )
+            object.__setattr__(self, "rewards", rewards)
+        object.__setattr__(self, "terminated", bool(self.terminated))
+
+    def __len__(self) -> int:
+        return len(self.states)
+
+    def __repr__(self) -> str:
+        end = ", terminated" if self.terminated else ""
+        return f"Trajectory(length={len(self)}{end})"
+
+
+def _check_tabular(mdp: TabularMDP, trajectories: Sequence[Trajectory]) -> None:
+    if len(trajectories) == 0:
+        raise ValueError("trajectories: expected at least one trajectory")
+    for i, traj in enumerate(trajectories):
+        if not isinstance(traj, Trajectory):
+            raise TypeError(f"trajectories[{i}]: expected a Trajectory, got {type(traj).__name__}")
+        if traj.states.ndim != 1 or not np.issubdtype(traj.states.dtype, np.integer):
+            raise ValueError(f"trajectories[{i}]: a tabular MDP needs integer state indices")
+        if len(traj) and (traj.states.min() < 0 or traj.states.max() >= mdp.n_states):
+            raise ValueError(f"trajectories[{i}]: state index outside [0, {mdp.n_states})")
+        if len(traj) and (traj.actions.min() < 0 or traj.actions.max() >= mdp.n_actions):
+            raise ValueError(f"trajectories[{i}]: action index outside [0, {mdp.n_actions})")
+
+
+def _visit_matrix(
+    mdp: TabularMDP,
+    trajectories: Sequence[Trajectory],
+    discount: float | None,
+    *,
+    state_action: bool,
+) -> sp.csr_array:
+    """Sparse ``(n, S)`` or ``(n, S * A)`` discounted visit counts, one row per trajectory."""
+    _check_tabular(mdp, trajectories)
+    gamma = mdp.gamma if discount is None else float(discount)
+    lengths = np.array([len(t) for t in trajectories])
+    states = np.concatenate([t.states for t in trajectories])
+    rows = np.repeat(np.arange(len(trajectories)), lengths)
+    steps = np.arange(len(states)) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+    weights = gamma**steps
+    if state_action:
+        actions = np.concatenate([t.actions for t in trajectories])
+        cols, width = states * mdp.n_actions + actions, mdp.n_states * mdp.n_actions
+    else:
+        cols, width = states, mdp.n_states
+    return sp.csr_array((weights, (rows, cols)), shape=(len(trajectories), width))
+
+
+def empirical_occupancy(
+    mdp: TabularMDP, trajectories: Sequence[Trajectory], *, discount: float | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Average discounted visit counts of demonstrations, the sample analogue of ``occupancy``.
+
+    Returns:
+        ``(S,)`` state and ``(S, A)`` state-action counts per trajectory.
+    """
+    visits = _visit_matrix(mdp, trajectories, discount, state_action=True)
+    state_action = np.asarray(visits.sum(axis=0)).reshape(mdp.n_states, mdp.n_actions)
+    state_action /= len(trajectories)
+    return state_action.sum(axis=1), state_action
+
+
+def trajectory_features(
+    mdp: TabularMDP, trajectories: Sequence[Trajectory], *, discount: float | None = None
+) -> np.ndarray:
+    """Discounted feature counts of each trajectory, ``sum_t discount**t phi(s_t[, a_t])``.
+
+    Args:
+        mdp: The MDP whose features are counted (state or state-action).
+        trajectories: Tabular trajectories.
+        discount: Defaults to ``mdp.gamma``.
+
+    Returns:
+        ``(n, d)``, one row per trajectory.
+    """
+    if mdp.state_action_features:
+        visits = _visit_matrix(mdp, trajectories, discount, state_action=True)
+        return visits @ mdp.features.reshape(mdp.n_states * mdp.n_actions, -1)
+    return _visit_matrix(mdp, trajectories, discount, state_action=False) @ mdp.features
+
+
+def feature_counts(
+    mdp: TabularMDP, trajectories: Sequence[Trajectory], *, discount: float | None = None
+) -> np.ndarray:
+    """Empirical feature expectations ``mu_D``, the mean of :func:`trajectory_features` ``(d,)``.
+
+    With the same discount and horizon this estimates
+    :func:`rewardlearn.planning.feature_expectations` of the demonstrator's policy
+    (Abbeel & Ng 2004, Eq. 4).
+    """
+    return trajectory_features(mdp, trajectories, discount=discount).mean(axis=0)
+
+
+def trajectory_returns(
+    mdp: TabularMDP,
+    trajectories: Sequence[Trajectory],
+    reward,
+    *,
+    discount: float | None = None,
+) -> np.ndarray:
+    """Discounted returns of trajectories under one or many rewards.
+
+    Args:
+        mdp: The MDP.
+        trajectories: Tabular trajectories.
+        reward: ``(S,)``, ``(S, A)``, ``(m, S)`` or ``(m, S, A)``.
+        discount: Defaults to ``mdp.gamma``.
+
+    Returns:
+        ``(n,)`` for one reward, ``(m, n)`` for a batch.
+    """
+    R, batched = reward_to_internal(mdp, reward)
+    R = np.broadcast_to(R, (mdp.n_states, mdp.n_actions, R.shape[-1]))
+    visits = _visit_matrix(mdp, trajectories, discount, state_action=True)
+    returns = visits @ R.reshape(mdp.n_states * mdp.n_actions, -1)  # (n, m)
+    return returns.T if batched else returns[:, 0]

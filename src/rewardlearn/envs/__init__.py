@@ -1,0 +1,39 @@
+"""Environments: tabular MDPs, grid worlds, random MDPs and the registry of named worlds."""
+
+from rewardlearn.envs.gridworld import (
+    ACTION_NAMES,
+    DEFAULT_LAVA_LAYOUT,
+    feature_gridworld,
+    grid_transitions,
+    gridworld_from_layout,
+    lava_world,
+)
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.random_mdp import random_mdp
+from rewardlearn.envs.registry import EnvSpec, make, register, registered, spec
+
+__all__ = [
+    "ACTION_NAMES",
+    "DEFAULT_LAVA_LAYOUT",
+    "EnvSpec",
+    "TabularEnv",
+    "TabularMDP",
+    "feature_gridworld",
+    "grid_transitions",
+    "gridworld_from_layout",
+    "lava_world",
+    "make",
+    "random_mdp",
+    "register",
+    "registered",
+    "spec",
+]
+
+
+def __getattr__(name: str):
+    # gymnasium is imported only when its adapter is asked for, to keep `import rewardlearn` light.
+    if name == "TabularEnv":
+        from rewardlearn.envs.gym_env import TabularEnv
+
+        return TabularEnv
+    raise AttributeError(f"module 'rewardlearn.envs' has no attribute {name!r}")

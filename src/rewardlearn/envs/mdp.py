@@ -1,0 +1,289 @@
+"""The tabular Markov decision process every planner and learner in rewardlearn works on."""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+import scipy.sparse as sp
+
+from rewardlearn._validation import (
+    PROBABILITY_ATOL,
+    as_float_array,
+    check_distribution,
+    check_finite,
+    check_positive_int,
+)
+
+__all__ = ["TabularMDP"]
+
+
+class TabularMDP:
+    """A finite MDP with sparse transitions and reward features.
+
+    Transitions are stored as a scipy CSR array of shape ``(S * A, S)`` whose row
+    ``s * A + a`` holds P(. | s, a). Rewards are linear in features: ``features`` of shape
+    ``(S, d)`` give state rewards ``R(s) = phi(s) . w`` and features of shape ``(S, A, d)``
+    give state-action rewards ``R(s, a) = phi(s, a) . w``.
+
+    Terminal states end an episode: in a terminal state the agent collects ``R(s, a)`` and
+    nothing after it (its continuation value is zero, and visitation stops there).
+
+    Args:
+        transitions: Dense array ``(S, A, S)`` or sparse matrix ``(S * A, S)`` of
+            probabilities; every row must sum to 1 (tolerance 1e-8).
+        features: ``(S, d)`` state features or ``(S, A, d)`` state-action features.
+        gamma: Discount factor. Must lie in [0, 1) unless ``horizon`` is given, in which
+            case 1 is allowed.
+        initial: Initial state distribution ``(S,)`` summing to 1, or a single start state.
+        horizon: Episode length for finite-horizon problems, or None for infinite horizon.
+        terminal: Terminal states as a boolean mask ``(S,)`` or a sequence of indices.
+        true_weights: Optional planted reward weights ``(d,)`` (for synthetic worlds).
+        grid_shape: Optional ``(rows, cols)`` when states are cells of a grid, row-major.
+        name: Optional human-readable name.
+
+    Raises:
+        ValueError: If any argument is malformed; the message names the argument.
+    """
+
+    def __init__(
+        self,
+        transitions,
+        features,
+        *,
+        gamma: float,
+        initial,
+        horizon: int | None = None,
+        terminal=None,
+        true_weights=None,
+        grid_shape: tuple[int, int] | None = None,
+        name: str | None = None,
+    ) -> None:
+        self.transitions, self.n_states, self.n_actions = _as_transition_matrix(transitions)
+        self.features = _as_features(features, self.n_states, self.n_actions)
+        self.horizon = None if horizon is None else check_positive_int(horizon, "horizon")
+        self.gamma = _as_gamma(gamma, finite_horizon=self.horizon is not None)
+        self.initial = _as_initial(initial, self.n_states)
+        self.terminal = _as_terminal(terminal, self.n_states)
+        self.true_weights = None
+        if true_weights is not None:
+            w = as_float_array(true_weights, "true_weights", ndim=1)
+            if w.shape[0] != self.n_features:
+                raise ValueError(
+                    f"true_weights: expected {self.n_features} weights (one per feature), "
+                    f"got {w.shape[0]}"
+                )
+            self.true_weights = w
+        self.grid_shape = _as_grid_shape(grid_shape, self.n_states)
+        self.name = name
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def n_features(self) -> int:
+        """Number of reward features d."""
+        return int(self.features.shape[-1])
+
+    @property
+    def state_action_features(self) -> bool:
+        """True when features (and so linear rewards) depend on the action."""
+        return self.features.ndim == 3
+
+    @cached_property
+    def backup_matrix(self) -> sp.csr_array:
+        """Action-major continuation transitions ``(A * S, S)`` used by the planners.
+
+        Row ``a * S + s`` holds P(. | s, a), except that rows of terminal states are zero
+        (an episode ends there). The planners compute ``backup_matrix @ V`` and read the
+        result as ``(A, S)``, so each action's values are contiguous in memory.
+        """
+        S, A = self.n_states, self.n_actions
+        order = (np.arange(S)[None, :] * A + np.arange(A)[:, None]).ravel()
+        matrix = sp.csr_array(self.transitions[order])
+        if self.terminal.any():
+            keep = np.tile(~self.terminal, A).astype(np.float64)
+            matrix = sp.csr_array(sp.diags_array(keep) @ matrix)
+            matrix.eliminate_zeros()
+        return matrix
+
+    @cached_property
+    def forward_matrix(self) -> sp.csr_array:
+        """``(S, A * S)`` transpose of :attr:`backup_matrix`, for pushing visitation forward."""
+        return sp.csr_array(self.backup_matrix.T)
+
+    # ------------------------------------------------------------------ methods
+    def reward(self, weights) -> np.ndarray:
+        """Linear reward from weights.
+
+        Args:
+            weights: ``(d,)`` or a batch ``(n, d)``.
+
+        Returns:
+            ``(S,)`` / ``(n, S)`` for state features, ``(S, A)`` / ``(n, S, A)`` for
+            state-action features.
+        """
+        w = as_float_array(weights, "weights", ndim=(1, 2))
+        if w.shape[-1] != self.n_features:
+            raise ValueError(
+                f"weights: expected last dimension {self.n_features} (the number of features), "
+                f"got shape {w.shape}"
+            )
+        reward = self.features @ w.T
+        return np.moveaxis(reward, -1, 0) if w.ndim == 2 else reward
+
+    def dense_transitions(self) -> np.ndarray:
+        """Transitions as a dense ``(S, A, S)`` array (for small MDPs and inspection)."""
+        return self.transitions.toarray().reshape(self.n_states, self.n_actions, self.n_states)
+
+    def replace(self, **changes) -> TabularMDP:
+        """Return a copy with some constructor arguments changed, e.g. ``replace(gamma=0.99)``."""
+        arguments = {
+            "transitions": self.transitions,
+            "features": self.features,
+            "gamma": self.gamma,
+            "initial": self.initial,
+            "horizon": self.horizon,
+            "terminal": self.terminal,
+            "true_weights": self.true_weights,
+            "grid_shape": self.grid_shape,
+            "name": self.name,
+        }
+        unknown = set(changes) - set(arguments)
+        if unknown:
+            raise TypeError(f"replace: unknown argument(s) {sorted(unknown)}")
+        arguments.update(changes)
+        transitions = arguments.pop("transitions")
+        features = arguments.pop("features")
+        return TabularMDP(transitions, features, **arguments)
+
+    def __repr__(self) -> str:
+        label = f"{self.name!r}, " if self.name else ""
+        horizon = f", horizon={self.horizon}" if self.horizon is not None else ""
+        return (
+            f"TabularMDP({label}n_states={self.n_states}, n_actions={self.n_actions}, "
+            f"n_features={self.n_features}, gamma={self.gamma}{horizon})"
+        )
+
+
+# ---------------------------------------------------------------------- validation helpers
+def _as_transition_matrix(transitions) -> tuple[sp.csr_array, int, int]:
+    if sp.issparse(transitions):
+        matrix = sp.csr_array(transitions, dtype=np.float64)
+        rows, n_states = matrix.shape
+        if n_states == 0 or rows % n_states != 0:
+            raise ValueError(
+                "transitions: a sparse transition matrix must have shape (S * A, S), "
+                f"got {matrix.shape}"
+            )
+        n_actions = rows // n_states
+        matrix.sum_duplicates()
+        check_finite(matrix.data, "transitions")
+        if np.any(matrix.data < 0):
+            row = int(np.searchsorted(matrix.indptr, np.argmax(matrix.data < 0), side="right") - 1)
+            raise ValueError(
+                f"transitions: probabilities must be non-negative; row for state "
+                f"{row // n_actions}, action {row % n_actions} has a negative entry"
+            )
+    else:
+        dense = as_float_array(transitions, "transitions", ndim=3)
+        n_states, n_actions, n_next = dense.shape
+        if n_next != n_states or n_states == 0 or n_actions == 0:
+            raise ValueError(
+                "transitions: a dense transition array must have shape (S, A, S), "
+                f"got {dense.shape}"
+            )
+        if np.any(dense < 0):
+            s, a, _ = np.argwhere(dense < 0)[0]
+            raise ValueError(
+                f"transitions: probabilities must be non-negative; P(. | state {s}, action {a}) "
+                "has a negative entry"
+            )
+        matrix = sp.csr_array(dense.reshape(n_states * n_actions, n_states))
+    matrix.eliminate_zeros()
+    sums = np.asarray(matrix.sum(axis=1)).ravel()
+    bad = np.abs(sums - 1.0) > PROBABILITY_ATOL
+    if bad.any():
+        row = int(np.argmax(bad))
+        raise ValueError(
+            f"transitions: each row P(. | s, a) must sum to 1 (tolerance {PROBABILITY_ATOL:g}); "
+            f"state {row // n_actions}, action {row % n_actions} sums to {sums[row]!r}"
+        )
+    matrix.sort_indices()
+    return matrix, int(n_states), int(n_actions)
+
+
+def _as_features(features, n_states: int, n_actions: int) -> np.ndarray:
+    phi = as_float_array(features, "features", ndim=(2, 3))
+    if phi.shape[0] != n_states:
+        raise ValueError(
+            f"features: expected {n_states} rows (one per state) to match transitions, "
+            f"got shape {phi.shape}"
+        )
+    if phi.ndim == 3 and phi.shape[1] != n_actions:
+        raise ValueError(
+            f"features: state-action features must have shape (S, A, d) = ({n_states}, "
+            f"{n_actions}, d), got {phi.shape}"
+        )
+    return phi
+
+
+def _as_gamma(gamma, *, finite_horizon: bool) -> float:
+    if isinstance(gamma, bool) or not isinstance(gamma, (int, float, np.floating, np.integer)):
+        raise TypeError(f"gamma: expected a number, got {type(gamma).__name__}")
+    gamma = float(gamma)
+    if finite_horizon:
+        if not 0.0 <= gamma <= 1.0:
+            raise ValueError(f"gamma: expected a value in [0, 1] for a finite horizon, got {gamma}")
+    elif not 0.0 <= gamma < 1.0:
+        raise ValueError(
+            f"gamma: expected a value in [0, 1) for an infinite horizon (give a horizon to use "
+            f"gamma = 1), got {gamma}"
+        )
+    return gamma
+
+
+def _as_initial(initial, n_states: int) -> np.ndarray:
+    if isinstance(initial, (int, np.integer)) and not isinstance(initial, bool):
+        if not 0 <= initial < n_states:
+            raise ValueError(f"initial: start state {initial} is outside [0, {n_states})")
+        start = np.zeros(n_states)
+        start[int(initial)] = 1.0
+        return start
+    p = as_float_array(initial, "initial", ndim=1)
+    if p.shape[0] != n_states:
+        raise ValueError(
+            f"initial: expected a distribution over {n_states} states, got shape {p.shape}"
+        )
+    check_distribution(p, "initial")
+    return p
+
+
+def _as_terminal(terminal, n_states: int) -> np.ndarray:
+    if terminal is None:
+        return np.zeros(n_states, dtype=bool)
+    array = np.asarray(terminal)
+    if array.dtype == bool:
+        if array.shape != (n_states,):
+            raise ValueError(
+                f"terminal: a boolean mask must have shape ({n_states},), got {array.shape}"
+            )
+        return array.copy()
+    if array.size == 0:
+        return np.zeros(n_states, dtype=bool)
+    if not np.issubdtype(array.dtype, np.integer) or array.ndim != 1:
+        raise ValueError("terminal: expected a boolean mask (S,) or a sequence of state indices")
+    if array.min() < 0 or array.max() >= n_states:
+        raise ValueError(
+            f"terminal: state indices must lie in [0, {n_states}), got {array.tolist()}"
+        )
+    mask = np.zeros(n_states, dtype=bool)
+    mask[array] = True
+    return mask
+
+
+def _as_grid_shape(grid_shape, n_states: int) -> tuple[int, int] | None:
+    if grid_shape is None:
+        return None
+    rows, cols = (int(v) for v in grid_shape)
+    if rows * cols != n_states:
+        raise ValueError(f"grid_shape: {rows} x {cols} cells do not match {n_states} states")
+    return rows, cols

@@ -1,0 +1,225 @@
+"""How good is a learned reward or policy, measured against the true reward.
+
+All functions accept a batch of policies ``(n, S, A)`` (or ``(n, H, S, A)`` for a finite
+horizon) and return one number per policy. The true reward may be a single ``(S,)`` /
+``(S, A)`` reward or a batch of n rewards, one per policy.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+import scipy.stats
+
+from rewardlearn._validation import as_float_array
+from rewardlearn.data.trajectory import Trajectory, trajectory_returns
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.planning._arrays import resolve_horizon
+from rewardlearn.planning.evaluation import policy_evaluation
+from rewardlearn.planning.value_iteration import default_tie_tol, value_iteration
+
+__all__ = [
+    "alignment",
+    "evd",
+    "expected_return",
+    "fraction_wrong_actions",
+    "nevd",
+    "optimal_actions",
+    "policy_loss",
+    "return_correlation",
+]
+
+_TOL = 1e-10
+
+
+def _initial_values(V: np.ndarray, horizon: int | None) -> np.ndarray:
+    """Values at the first step, ``([n,] S)``."""
+    return V[..., 0, :] if horizon is not None else V
+
+
+def expected_return(mdp: TabularMDP, policy, reward, *, horizon: int | None = None):
+    """``J(pi) = sum_s rho_0(s) V^pi(s)``, the expected discounted return from the start.
+
+    Returns:
+        A float, or ``(n,)`` for a batch.
+    """
+    H = resolve_horizon(mdp, horizon)
+    V = policy_evaluation(mdp, policy, reward, horizon=H, tol=_TOL)
+    return _initial_values(V, H) @ mdp.initial
+
+
+def _optimal_return(mdp: TabularMDP, reward, H: int | None):
+    result = value_iteration(mdp, reward, horizon=H, tol=_TOL)
+    return _initial_values(result.V, H) @ mdp.initial
+
+
+def evd(mdp: TabularMDP, policy, reward, *, horizon: int | None = None):
+    """Expected value difference ``J(pi*) - J(pi)`` under the true reward (Levine et al. 2011).
+
+    Args:
+        mdp: The MDP.
+        policy: The policy to judge, e.g. the optimal policy of a learned reward.
+        reward: The true reward.
+        horizon: Finite horizon; defaults to ``mdp.horizon``.
+
+    Returns:
+        A non-negative float (up to solver tolerance), or ``(n,)`` for a batch.
+    """
+    H = resolve_horizon(mdp, horizon)
+    return _optimal_return(mdp, reward, H) - expected_return(mdp, policy, reward, horizon=H)
+
+
+def nevd(mdp: TabularMDP, policy, reward, *, horizon: int | None = None):
+    """Normalised EVD ``(J(pi*) - J(pi)) / (J(pi*) - J(uniform))``.
+
+    0 means optimal, 1 means no better than acting uniformly at random (values above 1 are
+    worse than random). This is the scale-free loss used for demonstration sufficiency
+    (Trinh, Chen & Brown).
+
+    Raises:
+        ValueError: If the reward gives the optimal and the uniform policy the same value,
+            so that the ratio is undefined.
+    """
+    H = resolve_horizon(mdp, horizon)
+    uniform = np.full((mdp.n_states, mdp.n_actions), 1.0 / mdp.n_actions)
+    best = _optimal_return(mdp, reward, H)
+    gap = best - expected_return(mdp, uniform, reward, horizon=H)
+    if np.any(np.abs(gap) <= 1e-12 * (1.0 + np.abs(best))):
+        raise ValueError(
+            "reward: the optimal and the uniform random policy have the same value, so the "
+            "normalised EVD is undefined"
+        )
+    return (best - expected_return(mdp, policy, reward, horizon=H)) / gap
+
+
+def policy_loss(mdp: TabularMDP, policy, reward, *, ord=np.inf, horizon: int | None = None):
+    """``|| V*(s) - V^pi(s) ||_ord`` over states (Ramachandran & Amir 2007, section 6).
+
+    Returns:
+        A float, or ``(n,)`` for a batch.
+    """
+    H = resolve_horizon(mdp, horizon)
+    V_star = _initial_values(value_iteration(mdp, reward, horizon=H, tol=_TOL).V, H)
+    V_pi = _initial_values(policy_evaluation(mdp, policy, reward, horizon=H, tol=_TOL), H)
+    return np.linalg.norm(V_star - V_pi, ord=ord, axis=-1)
+
+
+def optimal_actions(
+    mdp: TabularMDP, reward, *, horizon: int | None = None, tie_tol: float | None = None
+) -> np.ndarray:
+    """Boolean mask ``([n,] [H,] S, A)`` of the actions that are optimal under ``reward``."""
+    H = resolve_horizon(mdp, horizon)
+    result = value_iteration(mdp, reward, horizon=H, tol=_TOL)
+    tie = default_tie_tol(result.Q, mdp.gamma, None if H else _TOL) if tie_tol is None else tie_tol
+    return result.Q.max(axis=-1, keepdims=True) - tie <= result.Q
+
+
+def fraction_wrong_actions(
+    mdp: TabularMDP,
+    policy,
+    reward,
+    *,
+    states=None,
+    horizon: int | None = None,
+    tie_tol: float | None = None,
+):
+    """Probability mass a policy puts on non-optimal actions, averaged over states.
+
+    For a deterministic policy this is the fraction of states whose action is not in the
+    set of optimal actions (ties count as optimal).
+
+    Args:
+        mdp: The MDP.
+        policy: ``([n,] S, A)`` or, for a finite horizon, ``([n,] [H,] S, A)``.
+        reward: The true reward.
+        states: States to average over (mask or indices); defaults to non-terminal states.
+        horizon: Finite horizon; defaults to ``mdp.horizon``.
+        tie_tol: Tolerance for optimal ties (see :func:`optimal_actions`).
+
+    Returns:
+        A float in [0, 1], or ``(n,)`` for a batch.
+    """
+    H = resolve_horizon(mdp, horizon)
+    optimal = optimal_actions(mdp, reward, horizon=H, tie_tol=tie_tol)
+    pi = as_float_array(policy, "policy", ndim=(2, 3, 4))
+    if pi.shape[-2:] != (mdp.n_states, mdp.n_actions):
+        raise ValueError(
+            f"policy: expected last dimensions ({mdp.n_states}, {mdp.n_actions}), got {pi.shape}"
+        )
+    wrong = np.where(optimal, 0.0, pi).sum(axis=-1)  # (..., S)
+    if states is None:
+        mask = ~mdp.terminal if not mdp.terminal.all() else np.ones(mdp.n_states, bool)
+    else:
+        mask = np.zeros(mdp.n_states, dtype=bool)
+        mask[np.asarray(states)] = True
+    wrong = wrong[..., mask].mean(axis=-1)
+    return wrong.mean(axis=-1) if H is not None else wrong  # finite horizon: average over t
+
+
+def alignment(weights, reference):
+    """Cosine similarity between weight vectors: ``w . w_ref / (|w| |w_ref|)``.
+
+    Args:
+        weights: ``(d,)`` or ``(n, d)``.
+        reference: ``(d,)``, usually the true weights.
+
+    Returns:
+        A float in [-1, 1], or ``(n,)``.
+    """
+    w = as_float_array(weights, "weights", ndim=(1, 2))
+    ref = as_float_array(reference, "reference", ndim=1)
+    if w.shape[-1] != ref.shape[0]:
+        raise ValueError(
+            f"weights: expected {ref.shape[0]} entries to match reference, got {w.shape}"
+        )
+    norms = np.linalg.norm(w, axis=-1) * np.linalg.norm(ref)
+    if np.any(norms == 0):
+        raise ValueError("weights, reference: the cosine of a zero vector is undefined")
+    return (w @ ref) / norms
+
+
+def return_correlation(
+    mdp: TabularMDP,
+    trajectories: Sequence[Trajectory],
+    reward,
+    reference_reward,
+    *,
+    method: str = "pearson",
+    discount: float | None = None,
+):
+    """Correlation of trajectory returns under a learned reward and the true reward.
+
+    The measure of T-REX (Brown et al. 2019, Fig. 3): a reward that orders trajectories as
+    the true one does is useful even on another scale.
+
+    Args:
+        mdp: The MDP.
+        trajectories: At least two trajectories.
+        reward: Learned reward ``(S,)``, ``(S, A)`` or a batch ``(m, ...)``.
+        reference_reward: True reward ``(S,)`` or ``(S, A)``.
+        method: ``"pearson"`` or ``"spearman"``.
+        discount: Defaults to ``mdp.gamma``.
+
+    Returns:
+        A float, or ``(m,)`` for a batch.
+    """
+    if method not in ("pearson", "spearman"):
+        raise ValueError(f"method: expected 'pearson' or 'spearman', got {method!r}")
+    if len(trajectories) < 2:
+        raise ValueError("trajectories: a correlation needs at least two trajectories")
+    learned = trajectory_returns(mdp, trajectories, reward, discount=discount)
+    batched = learned.ndim == 2
+    learned = np.atleast_2d(learned)
+    truth = trajectory_returns(mdp, trajectories, reference_reward, discount=discount)
+    if truth.ndim != 1:
+        raise ValueError("reference_reward: expected a single reward, not a batch")
+    if method == "spearman":
+        learned = scipy.stats.rankdata(learned, axis=-1)
+        truth = scipy.stats.rankdata(truth)
+    learned = learned - learned.mean(axis=-1, keepdims=True)
+    truth = truth - truth.mean()
+    denominator = np.linalg.norm(learned, axis=-1) * np.linalg.norm(truth)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        correlation = (learned @ truth) / denominator
+    return correlation if batched else float(correlation[0])

@@ -1,0 +1,124 @@
+"""State and state-action visitation of policies, and their feature expectations."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import scipy.sparse as sp
+
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, to_public
+from rewardlearn.planning._linear import policy_transitions, solve_fixed_point
+
+__all__ = ["Occupancy", "feature_expectations", "occupancy"]
+
+
+class Occupancy(NamedTuple):
+    """Expected (discounted) visitation counts of a policy.
+
+    Attributes:
+        state: ``([n,] S)``: ``sum_t discount**t P(s_t = s)``.
+        state_action: ``([n,] S, A)``: ``sum_t discount**t P(s_t = s, a_t = a)``.
+    """
+
+    state: np.ndarray
+    state_action: np.ndarray
+
+
+def occupancy(
+    mdp: TabularMDP,
+    policy,
+    *,
+    horizon: int | None = None,
+    discount: float | None = None,
+    tol: float = 1e-12,
+    method: str = "iterative",
+) -> Occupancy:
+    """Visitation of policies from the MDP's initial distribution.
+
+    Infinite horizon: ``d = rho_0 + gamma P_pi^T d``, so ``d`` sums to ``1 / (1 - gamma)``
+    when no terminal state is reachable (Syed et al. 2008). Finite horizon H: the forward
+    pass ``D_{t+1}(s') = sum_{s,a} D_t(s) pi_t(a|s) P(s'|s, a)`` of MaxEnt IRL (Ziebart et
+    al. 2008, Algorithm 1), summed over ``t < H`` with weights ``discount**t``; with
+    discount 1 it sums to H. Mass that reaches a terminal state is counted there once and
+    then leaves.
+
+    Args:
+        mdp: The MDP.
+        policy: ``(S, A)`` or ``(n, S, A)``; for a finite horizon also ``(H, S, A)`` and
+            ``(n, H, S, A)``.
+        horizon: Finite horizon; defaults to ``mdp.horizon``.
+        discount: Weight of step t is ``discount**t``; defaults to ``mdp.gamma``.
+        tol: Stopping threshold of the iterative solver (infinite horizon).
+        method: ``"iterative"`` or ``"direct"`` (infinite horizon).
+
+    Returns:
+        An :class:`Occupancy`.
+    """
+    H = resolve_horizon(mdp, horizon)
+    pi, batched = policy_to_internal(mdp, policy, H)
+    gamma = mdp.gamma if discount is None else float(discount)
+    if not 0.0 <= gamma <= 1.0:
+        raise ValueError(f"discount: expected a value in [0, 1], got {gamma}")
+    if H is not None:
+        state, state_action = _forward_pass(mdp, pi, H, gamma)
+        return Occupancy(to_public(state, batched), to_public(state_action, batched, actions=True))
+    if gamma >= 1.0:
+        raise ValueError("discount: an infinite-horizon occupancy needs a discount below 1")
+    S, n = mdp.n_states, pi.shape[-1]
+    M_transposed = sp.csr_array(policy_transitions(mdp, pi).T)
+    rhs = np.tile(mdp.initial, n)
+    state = solve_fixed_point(M_transposed, rhs, gamma, tol=tol, method=method)
+    state = state.reshape(n, S).T
+    state_action = state[None] * pi
+    return Occupancy(to_public(state, batched), to_public(state_action, batched, actions=True))
+
+
+def _forward_pass(
+    mdp: TabularMDP, pi: np.ndarray, H: int, discount: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Summed visitation ``(S, n)`` and ``(A, S, n)`` over H steps of ``pi`` (H or 1, A, S, n)."""
+    S, A, n = mdp.n_states, mdp.n_actions, pi.shape[-1]
+    D = np.repeat(mdp.initial[:, None], n, axis=1)
+    state_action = np.zeros((A, S, n))
+    weight = 1.0
+    for t in range(H):
+        joint = D * pi[min(t, len(pi) - 1)]
+        state_action += weight * joint
+        if t + 1 < H:
+            flat = joint.reshape(A * S, n)
+            D = (mdp.forward_matrix @ (flat[:, 0] if n == 1 else flat)).reshape(S, n)
+        weight *= discount
+    return state_action.sum(axis=0), state_action
+
+
+def feature_expectations(
+    mdp: TabularMDP,
+    policy,
+    *,
+    horizon: int | None = None,
+    discount: float | None = None,
+) -> np.ndarray:
+    """Expected discounted feature counts ``mu(pi) = E[sum_t discount**t phi(s_t[, a_t])]``.
+
+    Abbeel & Ng (2004), Eq. 3; uses state features ``(S, d)`` or state-action features
+    ``(S, A, d)``, whichever the MDP has.
+
+    Args:
+        mdp: The MDP.
+        policy: A policy as for :func:`occupancy`, or an :class:`Occupancy` already computed.
+        horizon: Finite horizon; defaults to ``mdp.horizon``.
+        discount: Defaults to ``mdp.gamma``.
+
+    Returns:
+        ``(d,)``, or ``(n, d)`` for a batch of policies.
+    """
+    occ = (
+        policy
+        if isinstance(policy, Occupancy)
+        else occupancy(mdp, policy, horizon=horizon, discount=discount)
+    )
+    if mdp.state_action_features:
+        return np.tensordot(occ.state_action, mdp.features, axes=([-2, -1], [0, 1]))
+    return occ.state @ mdp.features

@@ -1,0 +1,214 @@
+"""Value iteration, batched over rewards (Bellman 1957; Puterman 1994, section 6.3)."""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.exceptions import ConvergenceWarning
+from rewardlearn.planning._arrays import (
+    backup,
+    column_chunks,
+    discounted_backup_matrix,
+    iteration_bound,
+    resolve_horizon,
+    reward_to_internal,
+    span_stop,
+    to_public,
+    values_to_internal,
+)
+
+__all__ = ["PlanningResult", "greedy_policy", "value_iteration"]
+
+
+@dataclass(frozen=True)
+class PlanningResult:
+    """What a planner returns.
+
+    Shapes carry a leading ``n`` when the reward was a batch, and a time axis ``H`` for a
+    finite horizon: ``V`` is ``([n,] [H,] S)``, ``Q`` and ``policy`` are ``([n,] [H,] S, A)``.
+
+    Attributes:
+        V: State values, ``V = max_a Q`` (or the soft maximum).
+        Q: State-action values.
+        policy: Action probabilities.
+        n_iter: Backups performed (H for a finite horizon).
+        residual: The stopping statistic, a bound on the Bellman residual of ``V`` (0 for a
+            finite horizon, which is exact).
+        converged: Whether ``residual < tol`` was reached.
+    """
+
+    V: np.ndarray
+    Q: np.ndarray
+    policy: np.ndarray
+    n_iter: int
+    residual: float
+    converged: bool
+
+
+def greedy_policy(Q, *, tie_tol: float = 0.0, axis: int = -1) -> np.ndarray:
+    """The greedy policy of ``Q``, sharing probability equally among tied actions.
+
+    Args:
+        Q: Action values, e.g. ``(S, A)`` or ``(n, S, A)``.
+        tie_tol: Actions within ``tie_tol`` of the best count as tied.
+        axis: The action axis.
+
+    Returns:
+        Probabilities of the same shape as ``Q``.
+    """
+    Q = np.asarray(Q, dtype=np.float64)
+    best = Q.max(axis=axis, keepdims=True) - tie_tol <= Q
+    return best / best.sum(axis=axis, keepdims=True)
+
+
+def default_tie_tol(Q: np.ndarray, gamma: float, tol: float | None) -> float:
+    """Ties to within rounding, widened by the value error left by stopping at ``tol``."""
+    rounding = 1e-10 * (1.0 + float(np.max(np.abs(Q), initial=0.0)))
+    if tol is None:
+        return rounding
+    return max(rounding, 2.0 * gamma * tol / (1.0 - gamma))
+
+
+def check_tol(tol) -> float:
+    """``tol`` as a positive float."""
+    tol = float(tol)
+    if not tol > 0:
+        raise ValueError(f"tol: expected a positive tolerance, got {tol}")
+    return tol
+
+
+def value_iteration(
+    mdp: TabularMDP,
+    reward,
+    *,
+    tol: float = 1e-8,
+    max_iter: int | None = None,
+    V0=None,
+    horizon: int | None = None,
+    tie_tol: float | None = None,
+) -> PlanningResult:
+    """Optimal values and greedy policies for one reward or a batch of rewards.
+
+    Discounted infinite horizon: iterates ``V <- max_a [R + gamma P V]`` from ``V0``. The
+    returned ``V`` has Bellman residual ``||T V - V||_inf < tol``, so it lies within
+    ``tol / (1 - gamma)`` of V*. Without terminal states the iteration stops on the span of
+    the change and extrapolates (Puterman 1994, Theorem 6.6.6), which is exact to the same
+    tolerance and usually needs far fewer backups; with terminal states it stops on the
+    sup norm of the change. Finite horizon H: exact backward induction with ``V_H = 0``.
+
+    Args:
+        mdp: The MDP.
+        reward: ``(S,)``, ``(S, A)``, or a batch ``(n, S)`` / ``(n, S, A)``.
+        tol: Target Bellman residual.
+        max_iter: Iteration cap; by default the number the contraction bound guarantees.
+        V0: Warm start ``(S,)`` or ``(n, S)`` (infinite horizon only).
+        horizon: Finite horizon; defaults to ``mdp.horizon``.
+        tie_tol: Tolerance for tied actions in the greedy policy; by default rounding error
+            plus ``2 * gamma * tol / (1 - gamma)``.
+
+    Returns:
+        A :class:`PlanningResult`.
+    """
+    tol = check_tol(tol)
+    R, batched = reward_to_internal(mdp, reward)
+    H = resolve_horizon(mdp, horizon)
+    if H is not None:
+        V, Q = _backward_induction(mdp, R, H)
+        tie = default_tie_tol(Q, mdp.gamma, None) if tie_tol is None else tie_tol
+        policy = greedy_policy(Q, tie_tol=tie, axis=-3)
+        return PlanningResult(
+            to_public(V, batched), to_public(Q, batched, actions=True),
+            to_public(policy, batched, actions=True), H, 0.0, True,
+        )  # fmt: skip
+    if mdp.gamma >= 1.0:
+        raise ValueError("gamma: an infinite-horizon problem needs gamma < 1 (or give a horizon)")
+    V, Q, iteration, residual = _chunked_fixed_point(mdp, R, V0, tol, max_iter)
+    converged = residual < tol
+    if not converged:
+        warnings.warn(
+            f"value_iteration stopped after {iteration} iterations with residual {residual:.3g} "
+            f"> tol {tol:g}",
+            ConvergenceWarning,
+            stacklevel=2,
+        )
+    tie = default_tie_tol(Q, mdp.gamma, tol) if tie_tol is None else tie_tol
+    policy = greedy_policy(Q, tie_tol=tie, axis=0)
+    return PlanningResult(
+        to_public(V, batched), to_public(Q, batched, actions=True),
+        to_public(policy, batched, actions=True), iteration, residual, converged,
+    )  # fmt: skip
+
+
+def _chunked_fixed_point(
+    mdp: TabularMDP, R: np.ndarray, V0, tol: float, max_iter: int | None
+) -> tuple[np.ndarray, np.ndarray, int, float]:
+    """Discounted value iteration on internal arrays, ``V (S, n)`` and ``Q (A, S, n)``.
+
+    The batch is processed in cache-sized chunks (see ``column_chunks``), each stopping as
+    soon as its own rewards have converged.
+    """
+    gamma, S, A, n = mdp.gamma, mdp.n_states, mdp.n_actions, R.shape[-1]
+    V = np.zeros((S, n)) if V0 is None else values_to_internal(mdp, V0, n)
+    if max_iter is None:
+        scale = np.max(np.abs(V), initial=0.0) + np.max(np.abs(R)) / (1.0 - gamma)
+        max_iter = iteration_bound(gamma, tol, scale)
+    matrix = discounted_backup_matrix(mdp)
+    stochastic = not mdp.terminal.any()
+    Q = np.empty((A, S, n))
+    iterations, residual = 0, 0.0
+    for cols in column_chunks(n, A * S):
+        V[:, cols], Q[..., cols], chunk_iterations, chunk_residual = _fixed_point(
+            matrix, R[..., cols], V[:, cols], A, gamma, tol, max_iter, stochastic
+        )
+        iterations = max(iterations, chunk_iterations)
+        residual = max(residual, chunk_residual)
+    return V, Q, iterations, residual
+
+
+def _fixed_point(
+    matrix,
+    R: np.ndarray,
+    V: np.ndarray,
+    A: int,
+    gamma: float,
+    tol: float,
+    max_iter: int,
+    stochastic: bool,
+) -> tuple[np.ndarray, np.ndarray, int, float]:
+    """Value iteration for one chunk; ``matrix`` is ``gamma`` times the backup matrix."""
+    residual, iteration = np.inf, 0
+    for iteration in range(1, max_iter + 1):
+        Q = backup(matrix, V, A)
+        Q += R
+        V_new = Q.max(axis=0)
+        change = V_new - V
+        V = V_new
+        if stochastic:
+            residual, offset = span_stop(change, gamma, tol)
+            if offset is not None:
+                Q = backup(matrix, V + offset, A)
+                Q += R
+                return Q.max(axis=0), Q, iteration + 1, residual
+        else:
+            residual = float(np.max(np.abs(change)))
+            if residual < tol:
+                break
+    return V, Q, iteration, residual
+
+
+def _backward_induction(mdp: TabularMDP, R: np.ndarray, H: int) -> tuple[np.ndarray, np.ndarray]:
+    """Exact finite-horizon values ``(H, S, n)`` and action values ``(H, A, S, n)``."""
+    S, A, n = mdp.n_states, mdp.n_actions, R.shape[-1]
+    matrix = discounted_backup_matrix(mdp)
+    V = np.empty((H, S, n))
+    Q = np.empty((H, A, S, n))
+    V_next = np.zeros((S, n))
+    for t in range(H - 1, -1, -1):
+        np.add(backup(matrix, V_next, A), R, out=Q[t])
+        V_next = Q[t].max(axis=0)
+        V[t] = V_next
+    return V, Q
