@@ -7,7 +7,7 @@ import numpy as np
 from rewardlearn._validation import as_rng, check_positive_int
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, reward_to_internal
+from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, reward_table
 
 __all__ = ["rollouts", "sample_next_states"]
 
@@ -68,12 +68,12 @@ def rollouts(
     pi, batched = policy_to_internal(mdp, policy, H)
     if batched:
         raise ValueError("policy: expected one policy (S, A) or (H, S, A), not a batch")
-    pi = pi[..., 0]
+    pi = np.ascontiguousarray(pi[..., 0].transpose(0, 2, 1))  # (H or 1, S, A)
     if reward is not None:
-        R, batched_reward = reward_to_internal(mdp, reward)
+        R, batched_reward = reward_table(mdp, reward)
         if batched_reward:
             raise ValueError("reward: expected one reward (S,) or (S, A), not a batch")
-        R = np.broadcast_to(R[..., 0], (mdp.n_states, mdp.n_actions))
+        R = R[..., 0]
     generator = as_rng(rng)
     states = np.empty((n, H), dtype=np.int64)
     actions = np.empty((n, H), dtype=np.int64)

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 
 from rewardlearn._validation import as_float_array
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import reward_to_internal
+from rewardlearn.planning._arrays import reward_table
 
 __all__ = [
     "Trajectory",
@@ -172,8 +172,7 @@ def trajectory_returns(
     Returns:
         ``(n,)`` for one reward, ``(m, n)`` for a batch.
     """
-    R, batched = reward_to_internal(mdp, reward)
-    R = np.broadcast_to(R, (mdp.n_states, mdp.n_actions, R.shape[-1]))
+    R, batched = reward_table(mdp, reward)
     visits = _visit_matrix(mdp, trajectories, discount, state_action=True)
     returns = visits @ R.reshape(mdp.n_states * mdp.n_actions, -1)  # (n, m)
     return returns.T if batched else returns[:, 0]

@@ -41,12 +41,25 @@ class EnvSpec:
     def make(self, **overrides) -> TabularMDP:
         """Build the environment, with ``overrides`` replacing default keyword arguments."""
         mdp = self.entry_point(**{**self.kwargs, **overrides})
-        changed = ", ".join(f"{key}={value!r}" for key, value in overrides.items())
+        changed = ", ".join(
+            f"{key}={value!r}"
+            for key, value in overrides.items()
+            if not _same_setting(self.kwargs.get(key, _UNSET), value)
+        )
         mdp.name = f"{self.id}({changed})" if changed else self.id
         return mdp
 
 
 _REGISTRY: dict[str, EnvSpec] = {}
+_UNSET = object()
+
+
+def _same_setting(default, value) -> bool:
+    """Whether an override repeats a default (compared only for plain values)."""
+    plain = (bool, int, float, str, tuple, type(None))
+    return default is value or (
+        isinstance(default, plain) and type(default) is type(value) and default == value
+    )
 
 
 def register(

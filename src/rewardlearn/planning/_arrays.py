@@ -173,3 +173,10 @@ def column_chunks(n: int, row_size: int) -> list[slice]:
     """Slices of the batch axis such that ``row_size * chunk`` is about ``CHUNK_ELEMENTS``."""
     width = max(1, CHUNK_ELEMENTS // max(row_size, 1))
     return [slice(start, min(start + width, n)) for start in range(0, n, width)]
+
+
+def reward_table(mdp: TabularMDP, reward) -> tuple[np.ndarray, bool]:
+    """Any accepted reward as a ``(S, A, n)`` table (state rewards repeated over actions)."""
+    R, batched = reward_to_internal(mdp, reward)
+    table = np.broadcast_to(R, (mdp.n_actions, mdp.n_states, R.shape[-1])).transpose(1, 0, 2)
+    return table, batched
