@@ -85,7 +85,8 @@ def policy_to_internal(mdp: TabularMDP, policy, horizon: int | None) -> tuple[np
     steps = pi.shape[-3]
     if steps not in (1, horizon):
         raise ValueError(
-            f"policy: a time-indexed policy needs {horizon} steps (the horizon) or 1, got {steps}"
+            f"policy: a time-indexed policy needs {horizon} steps (the horizon) or 1, got "
+            f"{steps}; with a horizon, pass a batch of stationary policies as (n, 1, S, A)"
         )
     if pi.ndim == 3:
         return np.ascontiguousarray(pi.transpose(0, 2, 1)[..., None]), False
