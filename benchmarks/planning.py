@@ -71,6 +71,9 @@ def main() -> None:
         f"{seconds:.3f} s, {result.n_iter} iterations, peak memory {memory:.1f} MB "
         f"(targets 1 s, 100 MB)"
     )
+    classic = lambda: rl.planning.value_iteration(grid, reward, tol=1e-6, extrapolate=False)  # noqa: E731
+    seconds, result = best_time(classic, max(1, repeat // 2))
+    print(f"  the same with classic sup-norm stopping: {seconds:.3f} s, {result.n_iter} iterations")
 
     small = rl.envs.feature_gridworld(16, 8, gamma=0.95, rng=0)
     weights = np.random.default_rng(0).normal(size=(1000, 8))

@@ -112,7 +112,11 @@ class TestFiles:
             ({"format": "other"}, "not a rewardlearn trajectory file"),
             ({"format": "rewardlearn.trajectories", "version": 99}, "schema version 99"),
             (
-                {"format": "rewardlearn.trajectories", "version": 1, "trajectories": [{"states": [0]}]},
+                {
+                    "format": "rewardlearn.trajectories",
+                    "version": 1,
+                    "trajectories": [{"states": [0]}],
+                },
                 r"trajectory 0: missing field\(s\) \['actions'\]",
             ),
             (

@@ -55,7 +55,10 @@ def test_reward_from_weights_shapes():
         (lambda P, k: k.__setitem__("gamma", -0.1), "gamma: expected a value in [0, 1)"),
         (lambda P, k: k.__setitem__("initial", [0.5, 0.4]), "initial: probabilities must sum to 1"),
         (lambda P, k: k.__setitem__("initial", [1.5, -0.5]), "initial: probabilities must be non"),
-        (lambda P, k: k.__setitem__("initial", [1.0, 0.0, 0.0]), "initial: expected a distribution"),
+        (
+            lambda P, k: k.__setitem__("initial", [1.0, 0.0, 0.0]),
+            "initial: expected a distribution",
+        ),
         (lambda P, k: k.__setitem__("features", [[1.0, np.inf], [0, 1]]), "features: entries must"),
         (lambda P, k: k.__setitem__("terminal", [5]), "terminal: state indices must lie"),
         (lambda P, k: k.__setitem__("horizon", 0), "horizon: expected a positive integer"),
@@ -111,7 +114,9 @@ def test_terminal_rows_are_cut_from_the_backup_matrix():
     M = mdp.backup_matrix.toarray().reshape(mdp.n_actions, mdp.n_states, mdp.n_states)
     assert np.all(M[:, 4, :] == 0)
     np.testing.assert_allclose(M[:, ~mdp.terminal, :].sum(axis=-1), 1.0)
-    np.testing.assert_array_equal(M.transpose(1, 0, 2)[~mdp.terminal], mdp.dense_transitions()[~mdp.terminal])
+    np.testing.assert_array_equal(
+        M.transpose(1, 0, 2)[~mdp.terminal], mdp.dense_transitions()[~mdp.terminal]
+    )
 
 
 class TestGridworld:
@@ -179,7 +184,9 @@ class TestRegistry:
         assert rl.envs.make("RandomMDP-1000x10-v0").horizon == 50
 
     def test_unknown_name_suggests_close_matches(self):
-        with pytest.raises(ValueError, match=r"unknown environment 'FeatureGrid-8x8-v1'.*'FeatureGrid-8x8-v0'"):
+        with pytest.raises(
+            ValueError, match=r"unknown environment 'FeatureGrid-8x8-v1'.*'FeatureGrid-8x8-v0'"
+        ):
             rl.envs.make("FeatureGrid-8x8-v1")
         with pytest.raises(ValueError, match="unknown environment 'Nothing-v0'"):
             rl.envs.make("Nothing-v0")

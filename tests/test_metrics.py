@@ -28,7 +28,9 @@ def test_nevd_is_batched_and_orders_policies(setting):
     worst = rl.planning.value_iteration(mdp, -R).policy
     values = metrics.nevd(mdp, np.stack([optimal.policy, uniform, worst]), R)
     assert values.shape == (3,)
-    assert values[0] == pytest.approx(0, abs=1e-8) and values[1] == pytest.approx(1) and values[2] > 1
+    assert (
+        values[0] == pytest.approx(0, abs=1e-8) and values[1] == pytest.approx(1) and values[2] > 1
+    )
 
 
 def test_nevd_of_a_constant_reward_is_undefined(grid):
@@ -72,7 +74,9 @@ def test_fraction_wrong_actions(setting):
 def test_alignment():
     w = np.array([1.0, 0.0, 0.0])
     assert metrics.alignment(w, w) == pytest.approx(1.0)
-    np.testing.assert_allclose(metrics.alignment([[2.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0]], w), [1, 0, -1])
+    np.testing.assert_allclose(
+        metrics.alignment([[2.0, 0, 0], [0, 1.0, 0], [-1.0, 0, 0]], w), [1, 0, -1]
+    )
     with pytest.raises(ValueError, match="cosine of a zero vector"):
         metrics.alignment(np.zeros(3), w)
     with pytest.raises(ValueError, match="weights: expected 3 entries"):

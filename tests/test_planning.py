@@ -1,9 +1,9 @@
 import numpy as np
 import pytest
-from conftest import bellman_residual, dense_policy_values
 from scipy.special import logsumexp
 
 import rewardlearn as rl
+from conftest import bellman_residual, dense_policy_values
 from rewardlearn.envs import TabularMDP
 from rewardlearn.planning import (
     boltzmann_policy,
@@ -44,12 +44,29 @@ class TestValueIteration:
         assert bellman_residual(mdp, R, result.V) < tol
         np.testing.assert_allclose(result.V, result.Q.max(axis=1))
 
+    def test_span_stopping_agrees_with_classic_stopping(self):
+        mdp = rl.envs.feature_gridworld(10, 4, slip=0.1, gamma=0.99, rng=2)
+        R = mdp.reward(mdp.true_weights)
+        fast = value_iteration(mdp, R, tol=1e-9)
+        classic = value_iteration(mdp, R, tol=1e-9, extrapolate=False)
+        assert fast.n_iter < classic.n_iter / 3
+        np.testing.assert_allclose(fast.V, classic.V, atol=1e-9 / (1 - mdp.gamma))
+        assert (
+            bellman_residual(mdp, R, fast.V) < 1e-9 and bellman_residual(mdp, R, classic.V) < 1e-9
+        )
+        soft = soft_value_iteration(mdp, R, tol=1e-9)
+        soft_classic = soft_value_iteration(mdp, R, tol=1e-9, extrapolate=False)
+        assert soft.n_iter < soft_classic.n_iter
+        np.testing.assert_allclose(soft.V, soft_classic.V, atol=1e-9 / (1 - mdp.gamma))
+
     def test_state_action_reward_and_stochastic_mdp(self, garnet):
         R = np.random.default_rng(0).normal(size=(garnet.n_states, garnet.n_actions))
         result = value_iteration(garnet, R, tol=1e-10)
         assert bellman_residual(garnet, R, result.V) < 1e-10
         # the greedy policy is optimal: its value equals V*
-        np.testing.assert_allclose(dense_policy_values(garnet, result.policy, R), result.V, atol=1e-8)
+        np.testing.assert_allclose(
+            dense_policy_values(garnet, result.policy, R), result.V, atol=1e-8
+        )
 
     def test_batch_equals_loop(self, garnet):
         rng = np.random.default_rng(1)
@@ -77,7 +94,9 @@ class TestValueIteration:
 
     def test_terminal_state_collects_its_reward_once(self):
         # a corridor 0 - 1 - 2 with the right end terminal
-        mdp = rl.envs.gridworld_from_layout(["..G"], {".": 0, "G": 1}, [0.0, 1.0], terminal_symbols="G")
+        mdp = rl.envs.gridworld_from_layout(
+            ["..G"], {".": 0, "G": 1}, [0.0, 1.0], terminal_symbols="G"
+        )
         result = value_iteration(mdp, mdp.reward(mdp.true_weights), tol=1e-12)
         np.testing.assert_allclose(result.V, [0.95**2, 0.95, 1.0], atol=1e-10)
 
@@ -161,7 +180,9 @@ class TestSoftValueIteration:
             Q = R[:, None] + garnet.gamma * P @ V
             V = logsumexp(beta * Q, axis=1) / beta
             np.testing.assert_allclose(result.V[t], V, atol=1e-12)
-            np.testing.assert_allclose(result.policy[t], np.exp(beta * (Q - V[:, None])), atol=1e-12)
+            np.testing.assert_allclose(
+                result.policy[t], np.exp(beta * (Q - V[:, None])), atol=1e-12
+            )
 
     def test_batch_equals_loop(self, garnet):
         R = np.random.default_rng(2).normal(size=(5, 30))
@@ -223,9 +244,15 @@ class TestPolicyEvaluation:
         many_rewards = policy_evaluation(garnet, policies[0], rewards)
         many_policies = policy_evaluation(garnet, policies, rewards[0])
         for i in range(6):
-            np.testing.assert_allclose(both[i], dense_policy_values(garnet, policies[i], rewards[i]), atol=1e-8)
-            np.testing.assert_allclose(many_rewards[i], dense_policy_values(garnet, policies[0], rewards[i]), atol=1e-8)
-            np.testing.assert_allclose(many_policies[i], dense_policy_values(garnet, policies[i], rewards[0]), atol=1e-8)
+            np.testing.assert_allclose(
+                both[i], dense_policy_values(garnet, policies[i], rewards[i]), atol=1e-8
+            )
+            np.testing.assert_allclose(
+                many_rewards[i], dense_policy_values(garnet, policies[0], rewards[i]), atol=1e-8
+            )
+            np.testing.assert_allclose(
+                many_policies[i], dense_policy_values(garnet, policies[i], rewards[0]), atol=1e-8
+            )
         with pytest.raises(ValueError, match="batch sizes 6 and 4 differ"):
             policy_evaluation(garnet, policies, rewards[:4])
 
@@ -237,7 +264,9 @@ class TestPolicyEvaluation:
         assert finite.shape == (400, 30)
 
     def test_invalid_policy(self, garnet):
-        with pytest.raises(ValueError, match="policy: each state's action probabilities must sum to 1"):
+        with pytest.raises(
+            ValueError, match="policy: each state's action probabilities must sum to 1"
+        ):
             policy_evaluation(garnet, np.full((30, 4), 0.3), np.zeros(30))
         with pytest.raises(ValueError, match=r"policy: expected the last two dimensions \(S, A\)"):
             policy_evaluation(garnet, np.full((30, 3), 1 / 3), np.zeros(30))
@@ -277,7 +306,11 @@ class TestOccupancy:
             given = policies if horizon is None else policies[:, None]
             batch = occupancy(garnet, given, horizon=horizon)
             for i in range(4):
-                np.testing.assert_allclose(batch.state_action[i], occupancy(garnet, policies[i], horizon=horizon).state_action, atol=1e-10)
+                np.testing.assert_allclose(
+                    batch.state_action[i],
+                    occupancy(garnet, policies[i], horizon=horizon).state_action,
+                    atol=1e-10,
+                )
 
     def test_time_indexed_policy_matches_dense_forward_pass(self, garnet):
         H = 10
@@ -306,7 +339,7 @@ class TestOccupancy:
         policy = boltzmann_policy(grid, grid.reward(grid.true_weights), beta=3.0)
         H = 15
         demos = rl.data.rollouts(grid, policy, 4000, H, rng=0)
-        state, state_action = rl.data.empirical_occupancy(grid, demos, discount=1.0)
+        state, _ = rl.data.empirical_occupancy(grid, demos, discount=1.0)
         occ = occupancy(grid, policy, horizon=H, discount=1.0)
         np.testing.assert_allclose(state, occ.state, atol=0.08)
         mu = rl.planning.feature_expectations(grid, policy, horizon=H, discount=grid.gamma)

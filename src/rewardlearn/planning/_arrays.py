@@ -140,7 +140,7 @@ def iteration_bound(gamma: float, tol: float, scale: float) -> int:
 
 
 def span_stop(change: np.ndarray, gamma: float, tol: float) -> tuple[float, np.ndarray | None]:
-    """Span-seminorm stopping test with the MacQueen extrapolation (Puterman 1994, 6.6.3).
+    """Span-seminorm stopping test with the MacQueen extrapolation (Puterman 1994, section 6.6).
 
     For a monotone operator with ``T(V + c) = T V + gamma c`` (a Bellman operator whose
     transitions are stochastic), if ``change = T V - V`` then

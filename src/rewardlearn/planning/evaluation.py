@@ -39,7 +39,7 @@ def policy_evaluation(
 ) -> np.ndarray:
     """State values ``V^pi`` of policies under rewards.
 
-    Infinite horizon: solves ``V = r_pi + gamma P_pi V`` (Puterman 1994, Eq. 6.1.5) for all
+    Infinite horizon: solves ``V = r_pi + gamma P_pi V`` (Puterman 1994, section 6.1) for all
     policies at once as one block-diagonal system. Finite horizon H: backward recursion
     ``V_t(s) = sum_a pi_t(a|s) [R(s, a) + gamma E V_{t+1}(s')]`` with ``V_H = 0``.
 

@@ -116,6 +116,7 @@ def soft_value_iteration(
     tol: float = 1e-8,
     max_iter: int | None = None,
     V0=None,
+    extrapolate: bool = True,
 ) -> PlanningResult:
     """Soft value iteration, batched over rewards.
 
@@ -132,6 +133,7 @@ def soft_value_iteration(
         tol: Target Bellman residual (infinite horizon).
         max_iter: Iteration cap; by default the number the contraction bound guarantees.
         V0: Warm start ``(S,)`` or ``(n, S)`` (infinite horizon only).
+        extrapolate: As for :func:`value_iteration`.
 
     Returns:
         A :class:`PlanningResult` whose ``policy`` is the soft-optimal (maximum causal
@@ -157,7 +159,7 @@ def soft_value_iteration(
         scale = np.max(np.abs(U), initial=0.0) / beta + soft_scale / (1.0 - gamma)
         max_iter = iteration_bound(gamma, tol, scale)
     matrix = discounted_backup_matrix(mdp)
-    stochastic = not mdp.terminal.any()
+    stochastic = extrapolate and not mdp.terminal.any()
     Z, policy = np.empty((A, S, n)), np.empty((A, S, n))
     iterations, residual = 0, 0.0
     for cols in column_chunks(n, A * S):  # cache-sized pieces of the batch

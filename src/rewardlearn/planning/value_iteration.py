@@ -90,13 +90,14 @@ def value_iteration(
     V0=None,
     horizon: int | None = None,
     tie_tol: float | None = None,
+    extrapolate: bool = True,
 ) -> PlanningResult:
     """Optimal values and greedy policies for one reward or a batch of rewards.
 
     Discounted infinite horizon: iterates ``V <- max_a [R + gamma P V]`` from ``V0``. The
     returned ``V`` has Bellman residual ``||T V - V||_inf < tol``, so it lies within
     ``tol / (1 - gamma)`` of V*. Without terminal states the iteration stops on the span of
-    the change and extrapolates (Puterman 1994, Theorem 6.6.6), which is exact to the same
+    the change and extrapolates (Puterman 1994, section 6.6), which is exact to the same
     tolerance and usually needs far fewer backups; with terminal states it stops on the
     sup norm of the change. Finite horizon H: exact backward induction with ``V_H = 0``.
 
@@ -109,6 +110,8 @@ def value_iteration(
         horizon: Finite horizon; defaults to ``mdp.horizon``.
         tie_tol: Tolerance for tied actions in the greedy policy; by default rounding error
             plus ``2 * gamma * tol / (1 - gamma)``.
+        extrapolate: Stop on the span of the change and extrapolate where the MDP allows it
+            (no terminal states); False gives the classic sup-norm stopping rule.
 
     Returns:
         A :class:`PlanningResult`.
@@ -126,7 +129,7 @@ def value_iteration(
         )  # fmt: skip
     if mdp.gamma >= 1.0:
         raise ValueError("gamma: an infinite-horizon problem needs gamma < 1 (or give a horizon)")
-    V, Q, iteration, residual = _chunked_fixed_point(mdp, R, V0, tol, max_iter)
+    V, Q, iteration, residual = _chunked_fixed_point(mdp, R, V0, tol, max_iter, extrapolate)
     converged = residual < tol
     if not converged:
         warnings.warn(
@@ -144,7 +147,7 @@ def value_iteration(
 
 
 def _chunked_fixed_point(
-    mdp: TabularMDP, R: np.ndarray, V0, tol: float, max_iter: int | None
+    mdp: TabularMDP, R: np.ndarray, V0, tol: float, max_iter: int | None, extrapolate: bool
 ) -> tuple[np.ndarray, np.ndarray, int, float]:
     """Discounted value iteration on internal arrays, ``V (S, n)`` and ``Q (A, S, n)``.
 
@@ -157,7 +160,7 @@ def _chunked_fixed_point(
         scale = np.max(np.abs(V), initial=0.0) + np.max(np.abs(R)) / (1.0 - gamma)
         max_iter = iteration_bound(gamma, tol, scale)
     matrix = discounted_backup_matrix(mdp)
-    stochastic = not mdp.terminal.any()
+    stochastic = extrapolate and not mdp.terminal.any()
     Q = np.empty((A, S, n))
     iterations, residual = 0, 0.0
     for cols in column_chunks(n, A * S):

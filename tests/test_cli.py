@@ -1,0 +1,57 @@
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from rewardlearn.cli import main
+
+
+def test_envs_lists_the_registry(capsys):
+    assert main(["envs"]) == 0
+    out = capsys.readouterr().out
+    assert "FeatureGrid-8x8-v0" in out and "LavaWorld-v0" in out
+
+
+def test_demo_prints_a_table_and_writes_plots(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path), "--seed", "3"]) == 0
+    out = capsys.readouterr().out
+    assert "FeatureGrid-8x8-v0" in out and "Boltzmann expert nEVD" in out
+    from matplotlib.image import imread
+
+    for name in ("reward.png", "value.png", "policy.png"):
+        image = imread(tmp_path / name)
+        assert image.shape[0] > 200 and image.shape[1] > 200
+        assert np.std(image[..., :3]) > 0.05  # not blank
+
+
+def test_demo_on_a_non_grid_world(tmp_path, capsys):
+    assert main(["demo", "--env", "RandomMDP-1000x10-v0", "--out", str(tmp_path)]) == 0
+    assert "not a grid world" in capsys.readouterr().out
+
+
+def test_unknown_environment_is_a_clear_error(capsys):
+    assert main(["demo", "--env", "FeatureGrid-8x9-v0"]) == 2
+    err = capsys.readouterr().err
+    assert "unknown environment 'FeatureGrid-8x9-v0'" in err and "FeatureGrid-8x8-v0" in err
+
+
+@pytest.mark.parametrize("argv", [["--version"], ["envs"]])
+def test_installed_script_runs(argv):
+    result = subprocess.run(
+        [sys.executable, "-m", "rewardlearn.cli", *argv], capture_output=True, text=True, timeout=60
+    )
+    assert result.returncode == 0, result.stderr
+    assert "rewardlearn" in result.stdout or "FeatureGrid" in result.stdout
+
+
+def test_import_stays_light():
+    code = (
+        "import sys, rewardlearn;"
+        "heavy = [m for m in ('matplotlib', 'rich', 'gymnasium', 'torch') if m in sys.modules];"
+        "print(heavy)"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60
+    )
+    assert result.stdout.strip() == "[]"
