@@ -83,6 +83,12 @@ def test_row_sum_tolerance_is_1e_8():
         TabularMDP(P, np.eye(2), gamma=0.9, initial=0)
 
 
+def test_sparse_negative_probability_is_rejected():
+    P = np.array([[1.5, -0.5], [0.0, 1.0]])
+    with pytest.raises(ValueError, match="state 0, action 0 has a negative entry"):
+        TabularMDP(sp.csr_array(P), np.eye(2), gamma=0.9, initial=0)
+
+
 def test_bad_transition_shapes():
     with pytest.raises(ValueError, match=r"transitions: a dense transition array must have shape"):
         TabularMDP(np.ones((2, 2, 3)) / 3, np.eye(2), gamma=0.9, initial=0)

@@ -91,10 +91,12 @@ def plot_policy(mdp: TabularMDP, policy, *, values=None, ax=None, title: str = "
         show = length > 0.02
         ax.quiver(
             c[show], r[show], dc * length[show], dr * length[show],
-            angles="xy", scale_units="xy", scale=1, color="tab:red", width=0.006,
+            angles="xy", scale_units="xy", scale=1, color="tab:red", width=0.05 / cols,
         )  # fmt: skip
     stay = pi[:, 4]
-    ax.scatter(c[stay > 0.02], r[stay > 0.02], s=60 * stay[stay > 0.02], color="tab:red")
+    shown = stay > 0.02
+    # marker area in points^2, scaled with the cell size so large grids stay readable
+    ax.scatter(c[shown], r[shown], s=(60.0 / cols) ** 2 * stay[shown], color="tab:red")
     return figure
 
 

@@ -53,6 +53,7 @@ def solve_fixed_point(
     method: str,
     n_blocks: int = 1,
     stochastic: bool = False,
+    norm: str = "sup",
 ) -> np.ndarray:
     """Solve ``x = rhs + gamma M x`` for ``x`` of the shape of ``rhs``.
 
@@ -60,6 +61,10 @@ def solve_fixed_point(
     ``||x - x*|| <= tol / (1 - gamma)``); when ``M`` is row-stochastic it stops on the span
     of the change, block by block, and extrapolates (see ``span_stop``). ``direct``
     factorises ``I - gamma M`` once with SuperLU and is exact to rounding.
+
+    The residual is measured in the norm in which the map contracts: the sup norm when the
+    rows of ``M`` sum to at most 1 (policy evaluation), the l1 norm of each block when its
+    columns do (``M = P_pi^T``, occupancy measures).
 
     Args:
         M: ``(m, m)`` sparse matrix.
@@ -69,16 +74,24 @@ def solve_fixed_point(
         method: ``"iterative"`` or ``"direct"``.
         n_blocks: For 1-D ``rhs``, the number of equal diagonal blocks of ``M``.
         stochastic: Whether every row of ``M`` sums to 1.
+        norm: ``"sup"`` or ``"l1"``, see above.
     """
     if method == "direct":
         system = sp.csc_array(sp.eye_array(M.shape[0]) - gamma * M)
         return spla.splu(system).solve(np.asarray(rhs, dtype=np.float64))
     if method != "iterative":
         raise ValueError(f"method: expected one of {METHODS}, got {method!r}")
+    def blocks(v: np.ndarray) -> np.ndarray:  # one column per block (or right-hand side)
+        return v.reshape(n_blocks, -1).T if v.ndim == 1 else v
+
+    def size(v: np.ndarray) -> float:
+        if norm == "l1":
+            return float(np.max(np.abs(blocks(v)).sum(axis=0), initial=0.0))
+        return float(np.max(np.abs(v), initial=0.0))
+
     scaled = M * gamma
     x = rhs.copy()
-    scale = float(np.max(np.abs(rhs), initial=0.0)) / (1.0 - gamma) if gamma < 1 else 1.0
-    max_iter = iteration_bound(gamma, tol, scale)
+    max_iter = iteration_bound(gamma, tol, size(rhs) / (1.0 - gamma) if gamma < 1 else 1.0)
     residual = np.inf
     for _ in range(max_iter):
         x_new = scaled @ x
@@ -86,13 +99,13 @@ def solve_fixed_point(
         change = x_new - x
         x = x_new
         if stochastic:
-            by_block = change.reshape(n_blocks, -1).T if change.ndim == 1 else change
+            by_block = blocks(change)
             residual, offset = span_stop(by_block, gamma, tol)
             if offset is not None:
                 shift = np.repeat(offset, by_block.shape[0]) if change.ndim == 1 else offset
                 return scaled @ (x + shift) + rhs
         else:
-            residual = float(np.max(np.abs(change), initial=0.0))
+            residual = size(change)
             if residual < tol:
                 return x
     warnings.warn(

@@ -69,7 +69,9 @@ def occupancy(
     S, n = mdp.n_states, pi.shape[-1]
     M_transposed = sp.csr_array(policy_transitions(mdp, pi).T)
     rhs = np.tile(mdp.initial, n)
-    state = solve_fixed_point(M_transposed, rhs, gamma, tol=tol, method=method)
+    state = solve_fixed_point(
+        M_transposed, rhs, gamma, tol=tol, method=method, n_blocks=n, norm="l1"
+    )
     state = state.reshape(n, S).T
     state_action = state[None] * pi
     return Occupancy(to_public(state, batched), to_public(state_action, batched, actions=True))
