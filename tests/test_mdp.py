@@ -203,3 +203,32 @@ class TestRegistry:
         with pytest.raises(ValueError, match="versioned name"):
             rl.envs.register("NoVersion", rl.envs.feature_gridworld)
         assert [s.id for s in rl.envs.registered()] == sorted(s.id for s in rl.envs.registered())
+
+
+class TestCheckMdp:
+    def test_clean_worlds_have_nothing_to_report(self):
+        assert rl.envs.check_mdp(rl.envs.lava_world()) == []
+        assert rl.envs.check_mdp(rl.envs.make("FeatureGrid-8x8-v0")) == []
+
+    def test_unreachable_states_and_constant_features(self):
+        P = np.zeros((3, 1, 3))
+        P[0, 0, 1] = P[1, 0, 0] = P[2, 0, 2] = 1.0  # 0 <-> 1, and 2 on its own
+        features = np.array([[1.0, 0.0], [0.0, 0.0], [1.0, 0.0]])
+        notes = rl.envs.check_mdp(TabularMDP(P, features, gamma=0.9, initial=0))
+        assert notes[0] == "1 state(s) cannot be reached from the start: 2"
+        assert "feature(s) [1] never vary" in notes[1]
+        # a terminal state is reached but leads nowhere
+        P[1, 0] = [0.0, 0.0, 1.0]
+        assert rl.envs.check_mdp(TabularMDP(P, features, gamma=0.9, initial=0, terminal=[1]))[
+            0
+        ] == ("1 state(s) cannot be reached from the start: 2")
+
+    def test_arrays_changed_after_construction_are_caught(self):
+        mdp = rl.envs.feature_gridworld(3, 2, rng=0)
+        mdp.transitions.data[0] = 0.5
+        with pytest.raises(ValueError, match=r"transitions: state 0, action \d sums to 0\.5"):
+            rl.envs.check_mdp(mdp)
+        mdp = rl.envs.feature_gridworld(3, 2, rng=0)
+        mdp.initial[0] = 2.0
+        with pytest.raises(ValueError, match="initial: probabilities must sum to 1"):
+            rl.envs.check_mdp(mdp)

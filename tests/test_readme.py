@@ -12,7 +12,7 @@ def test_quick_start_runs():
     text = README.read_text(encoding="utf-8")
     code = re.search(r"## Quick start\n\n```python\n(.*?)```", text, re.S).group(1)
     namespace: dict = {}
-    exec(compile(code, str(README), "exec"), namespace)  # noqa: S102 - our own README
+    exec(compile(code, str(README), "exec"), namespace)
     assert namespace["soft"].policy.shape == (500, 64, 5)
     occupancy = namespace["rl"].planning.occupancy(namespace["mdp"], namespace["soft"].policy)
     np.testing.assert_allclose(occupancy.state.sum(axis=1), 20.0, rtol=1e-9)

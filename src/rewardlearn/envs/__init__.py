@@ -1,5 +1,6 @@
 """Environments: tabular MDPs, grid worlds, random MDPs and the registry of named worlds."""
 
+from rewardlearn.envs.checks import check_mdp
 from rewardlearn.envs.gridworld import (
     ACTION_NAMES,
     DEFAULT_LAVA_LAYOUT,
@@ -18,6 +19,7 @@ __all__ = [
     "EnvSpec",
     "TabularEnv",
     "TabularMDP",
+    "check_mdp",
     "feature_gridworld",
     "grid_transitions",
     "gridworld_from_layout",

@@ -205,7 +205,7 @@ def _as_transition_matrix(transitions) -> tuple[sp.csr_array, int, int]:
         row = int(np.argmax(bad))
         raise ValueError(
             f"transitions: each row P(. | s, a) must sum to 1 (tolerance {PROBABILITY_ATOL:g}); "
-            f"state {row // n_actions}, action {row % n_actions} sums to {sums[row]!r}"
+            f"state {row // n_actions}, action {row % n_actions} sums to {float(sums[row]):.12g}"
         )
     matrix.sort_indices()
     return matrix, int(n_states), int(n_actions)

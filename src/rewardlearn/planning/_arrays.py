@@ -75,7 +75,7 @@ def policy_to_internal(mdp: TabularMDP, policy, horizon: int | None) -> tuple[np
         index = tuple(int(i) for i in np.argwhere(off)[0])
         raise ValueError(
             f"policy: each state's action probabilities must sum to 1, found "
-            f"{pi.sum(axis=-1)[index]!r} at index {index}"
+            f"{float(pi.sum(axis=-1)[index]):.12g} at index {index}"
         )
     if pi.ndim == 2:
         internal = pi.T[:, :, None]

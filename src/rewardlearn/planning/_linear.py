@@ -81,6 +81,7 @@ def solve_fixed_point(
         return spla.splu(system).solve(np.asarray(rhs, dtype=np.float64))
     if method != "iterative":
         raise ValueError(f"method: expected one of {METHODS}, got {method!r}")
+
     def blocks(v: np.ndarray) -> np.ndarray:  # one column per block (or right-hand side)
         return v.reshape(n_blocks, -1).T if v.ndim == 1 else v
 
