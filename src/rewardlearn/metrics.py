@@ -10,7 +10,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-import scipy.stats
 
 from rewardlearn._validation import as_float_array
 from rewardlearn.data.trajectory import Trajectory, trajectory_returns
@@ -215,6 +214,8 @@ def return_correlation(
     if truth.ndim != 1:
         raise ValueError("reference_reward: expected a single reward, not a batch")
     if method == "spearman":
+        import scipy.stats  # loaded on demand: it is slow to import
+
         learned = scipy.stats.rankdata(learned, axis=-1)
         truth = scipy.stats.rankdata(truth)
     learned = learned - learned.mean(axis=-1, keepdims=True)
