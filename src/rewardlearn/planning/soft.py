@@ -14,6 +14,7 @@ beta = 1e4 as stable as beta = 1.
 from __future__ import annotations
 
 import warnings
+from functools import partial
 
 import numpy as np
 
@@ -26,10 +27,10 @@ from rewardlearn.planning._arrays import (
     iteration_bound,
     resolve_horizon,
     reward_to_internal,
-    span_stop,
     to_public,
     values_to_internal,
 )
+from rewardlearn.planning._iterate import iterate
 from rewardlearn.planning.value_iteration import PlanningResult, check_tol, value_iteration
 
 __all__ = ["boltzmann_policy", "soft_value_iteration", "softmax_policy"]
@@ -86,13 +87,17 @@ def boltzmann_policy(mdp: TabularMDP, reward, *, beta: float, **planner_options)
 
 
 def _soft_step(
-    matrix, scaled_reward: np.ndarray, U: np.ndarray, work: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    matrix, scaled_reward: np.ndarray, work: np.ndarray, U: np.ndarray
+) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray]]:
     """One soft backup on scaled values ``U = beta V`` of shape ``(S, n)``.
 
+    The exponents are shifted by ``U`` itself, a close estimate of the result once the
+    iteration is under way, which saves a pass to find the max; if a sum leaves the safe
+    range the step is redone with the exact max shift.
+
     Returns:
-        ``shifted = beta Q - U`` ``(A, S, n)``; the change ``L`` with ``U_new = U + L``; and
-        the action sums ``total`` such that ``work / total`` is the new policy.
+        The change ``L`` with ``U_new = U + L``, and ``(shifted, total)`` where
+        ``shifted = beta Q - U`` ``(A, S, n)`` and ``work / total`` is the new policy.
     """
     shifted = backup(matrix, U, work.shape[0])
     shifted += scaled_reward - U
@@ -100,11 +105,11 @@ def _soft_step(
         np.exp(shifted, out=work)
         total = work.sum(axis=0)
         if np.all((total > _SAFE_SUM[0]) & (total < _SAFE_SUM[1])):
-            return shifted, np.log(total), total
+            return np.log(total), (shifted, total)
         peak = shifted.max(axis=0)
         np.exp(shifted - peak, out=work)
         total = work.sum(axis=0)
-        return shifted, peak + np.log(total), total
+        return peak + np.log(total), (shifted, total)
 
 
 def soft_value_iteration(
@@ -159,18 +164,21 @@ def soft_value_iteration(
         scale = np.max(np.abs(U), initial=0.0) / beta + soft_scale / (1.0 - gamma)
         max_iter = iteration_bound(gamma, tol, scale)
     matrix = discounted_backup_matrix(mdp)
-    stochastic = extrapolate and not mdp.terminal.any()
+    options = {
+        "gamma": gamma, "tol": tol * beta, "max_iter": max_iter,
+        "extrapolate": extrapolate and not mdp.terminal.any(),
+    }  # fmt: skip
     Z, policy = np.empty((A, S, n)), np.empty((A, S, n))
     iterations, residual = 0, 0.0
     for cols in column_chunks(n, A * S):  # cache-sized pieces of the batch
-        U[:, cols], Z[..., cols], policy[..., cols], chunk_iterations, chunk_residual = (
-            _soft_fixed_point(
-                matrix, scaled_reward[..., cols], U[:, cols], gamma, tol * beta, max_iter,
-                stochastic,
-            )
-        )  # fmt: skip
-        iterations = max(iterations, chunk_iterations)
-        residual = max(residual, chunk_residual / beta)
+        work = np.empty((A, S, cols.stop - cols.start))
+        step = partial(_soft_step, matrix, scaled_reward[..., cols], work)
+        done = iterate(step, U[:, cols], **options)
+        shifted, total = done.extras
+        U[:, cols] = done.source + done.change
+        Z[..., cols] = shifted + done.source
+        policy[..., cols] = work / total
+        iterations, residual = max(iterations, done.n_iter), max(residual, done.residual / beta)
     converged = residual < tol
     if not converged:
         warnings.warn(
@@ -183,41 +191,6 @@ def soft_value_iteration(
         to_public(U / beta, batched), to_public(Z / beta, batched, actions=True),
         to_public(policy, batched, actions=True), iterations, residual, converged,
     )  # fmt: skip
-
-
-def _soft_fixed_point(
-    matrix,
-    scaled_reward: np.ndarray,
-    U: np.ndarray,
-    gamma: float,
-    scaled_tol: float,
-    max_iter: int,
-    stochastic: bool,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, int, float]:
-    """Discounted soft value iteration for one chunk of the batch, on scaled quantities.
-
-    Returns:
-        ``beta V`` (S, k), ``beta Q`` (A, S, k), the policy (A, S, k), the number of
-        backups and the residual bound (in scaled units).
-    """
-    work = np.empty((matrix.shape[0] // U.shape[0], *U.shape))
-    residual, iteration = np.inf, 0
-    for iteration in range(1, max_iter + 1):
-        source = U  # the values this step backs up
-        shifted, change, total = _soft_step(matrix, scaled_reward, source, work)
-        if stochastic:
-            residual, offset = span_stop(change, gamma, scaled_tol)
-            if offset is not None:
-                source = source + change + offset
-                shifted, change, total = _soft_step(matrix, scaled_reward, source, work)
-                iteration += 1
-                break
-        else:
-            residual = float(np.max(np.abs(change)))
-            if residual < scaled_tol:
-                break
-        U = source + change
-    return source + change, shifted + source, work / total, iteration, residual
 
 
 def _soft_backward_induction(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import warnings
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 
@@ -16,10 +17,10 @@ from rewardlearn.planning._arrays import (
     iteration_bound,
     resolve_horizon,
     reward_to_internal,
-    span_stop,
     to_public,
     values_to_internal,
 )
+from rewardlearn.planning._iterate import iterate
 
 __all__ = ["PlanningResult", "greedy_policy", "value_iteration"]
 
@@ -160,47 +161,25 @@ def _chunked_fixed_point(
         scale = np.max(np.abs(V), initial=0.0) + np.max(np.abs(R)) / (1.0 - gamma)
         max_iter = iteration_bound(gamma, tol, scale)
     matrix = discounted_backup_matrix(mdp)
-    stochastic = extrapolate and not mdp.terminal.any()
+    options = {
+        "gamma": gamma, "tol": tol, "max_iter": max_iter,
+        "extrapolate": extrapolate and not mdp.terminal.any(),
+    }  # fmt: skip
     Q = np.empty((A, S, n))
     iterations, residual = 0, 0.0
     for cols in column_chunks(n, A * S):
-        V[:, cols], Q[..., cols], chunk_iterations, chunk_residual = _fixed_point(
-            matrix, R[..., cols], V[:, cols], A, gamma, tol, max_iter, stochastic
-        )
-        iterations = max(iterations, chunk_iterations)
-        residual = max(residual, chunk_residual)
+        done = iterate(partial(_hard_step, matrix, R[..., cols], A), V[:, cols], **options)
+        V[:, cols] = done.source + done.change
+        Q[..., cols] = done.extras
+        iterations, residual = max(iterations, done.n_iter), max(residual, done.residual)
     return V, Q, iterations, residual
 
 
-def _fixed_point(
-    matrix,
-    R: np.ndarray,
-    V: np.ndarray,
-    A: int,
-    gamma: float,
-    tol: float,
-    max_iter: int,
-    stochastic: bool,
-) -> tuple[np.ndarray, np.ndarray, int, float]:
-    """Value iteration for one chunk; ``matrix`` is ``gamma`` times the backup matrix."""
-    residual, iteration = np.inf, 0
-    for iteration in range(1, max_iter + 1):
-        Q = backup(matrix, V, A)
-        Q += R
-        V_new = Q.max(axis=0)
-        change = V_new - V
-        V = V_new
-        if stochastic:
-            residual, offset = span_stop(change, gamma, tol)
-            if offset is not None:
-                Q = backup(matrix, V + offset, A)
-                Q += R
-                return Q.max(axis=0), Q, iteration + 1, residual
-        else:
-            residual = float(np.max(np.abs(change)))
-            if residual < tol:
-                break
-    return V, Q, iteration, residual
+def _hard_step(matrix, R: np.ndarray, A: int, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """One Bellman optimality backup: the change of V and the action values ``(A, S, k)``."""
+    Q = backup(matrix, V, A)
+    Q += R
+    return Q.max(axis=0) - V, Q
 
 
 def _backward_induction(mdp: TabularMDP, R: np.ndarray, H: int) -> tuple[np.ndarray, np.ndarray]:
