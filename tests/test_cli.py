@@ -4,6 +4,7 @@ import sys
 import numpy as np
 import pytest
 
+import rewardlearn as rl
 from rewardlearn.cli import main
 
 
@@ -23,6 +24,10 @@ def test_demo_prints_a_table_and_writes_plots(tmp_path, capsys):
         image = imread(tmp_path / name)
         assert image.shape[0] > 200 and image.shape[1] > 200
         assert np.std(image[..., :3]) > 0.05  # not blank
+    demos = rl.data.load_trajectories(
+        tmp_path / "demos.json", mdp=rl.envs.make("FeatureGrid-8x8-v0", rng=3)
+    )
+    assert len(demos) == 20 and all(len(d) == 30 for d in demos)
 
 
 def test_demo_on_a_non_grid_world(tmp_path, capsys):

@@ -34,7 +34,9 @@ def _parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--env", default="FeatureGrid-8x8-v0", help="registered environment name")
     demo.add_argument("--seed", type=int, default=0, help="seed for the world and the rollouts")
-    demo.add_argument("--out", type=Path, default=Path("demo-output"), help="folder for PNGs")
+    demo.add_argument(
+        "--out", type=Path, default=Path("demo-output"), help="folder for the PNGs and demos.json"
+    )
     demo.add_argument("--demos", type=int, default=20, help="number of demonstrations")
     demo.add_argument("--horizon", type=int, default=30, help="steps per demonstration")
     demo.add_argument("--beta", type=float, default=10.0, help="expert rationality (on Q*)")
@@ -107,6 +109,12 @@ def _demo(arguments: argparse.Namespace) -> int:
         rows = _demo_rows(mdp, true_reward, optimal, expert, demos, arguments)
         progress.update(task, advance=1, description=steps[4])
         written = _demo_plots(mdp, true_reward, optimal, arguments.out)
+        arguments.out.mkdir(parents=True, exist_ok=True)
+        demo_file = arguments.out / "demos.json"
+        rl.data.save_trajectories(
+            demo_file, demos, metadata={"env": arguments.env, "seed": arguments.seed}
+        )
+        written.append(demo_file)
         progress.update(task, advance=1)
 
     table = Table(title=f"rewardlearn demo: {mdp.name} (seed {arguments.seed})")
@@ -115,10 +123,9 @@ def _demo(arguments: argparse.Namespace) -> int:
     for name, value in rows:
         table.add_row(name, value)
     console.print(table)
-    if written:
-        console.print("wrote " + ", ".join(str(path) for path in written))
-    else:
+    if mdp.grid_shape is None:
         console.print("no plots: this environment is not a grid world")
+    console.print("wrote " + ", ".join(str(path) for path in written))
     return 0
 
 
