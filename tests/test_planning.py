@@ -345,3 +345,60 @@ class TestOccupancy:
         mu = rl.planning.feature_expectations(grid, policy, horizon=H, discount=grid.gamma)
         np.testing.assert_allclose(rl.data.feature_counts(grid, demos), mu, atol=0.05)
         np.testing.assert_allclose(mu, occupancy(grid, policy, horizon=H).state @ grid.features)
+
+
+class TestNearlyStochasticInput:
+    """Inputs within tolerance of stochastic must not spoil the span-based stopping."""
+
+    def test_rows_within_tolerance_are_rescaled(self):
+        P = np.full((2, 2, 2), 0.5) * (1 - 9e-9)
+        mdp = TabularMDP(P, np.eye(2), gamma=0.99, initial=0)
+        np.testing.assert_allclose(mdp.transitions.sum(axis=1), 1.0, rtol=0, atol=1e-15)
+        R = np.full(2, 100.0)
+        fast = value_iteration(mdp, R)
+        np.testing.assert_allclose(fast.V, 100 / (1 - 0.99), rtol=1e-12)
+        soft = soft_value_iteration(mdp, R)
+        classic = soft_value_iteration(mdp, R, extrapolate=False)
+        np.testing.assert_allclose(soft.V, classic.V, atol=1e-8 / (1 - 0.99))
+
+    def test_policies_within_tolerance_are_rescaled(self, garnet):
+        rng = np.random.default_rng(8)
+        policy = rng.dirichlet(np.ones(4), size=30) * (1 + 9e-8)  # within the 1e-7 tolerance
+        R = rng.normal(size=30)
+        mdp = garnet.replace(gamma=0.99)
+        iterative = policy_evaluation(mdp, policy, R)
+        direct = policy_evaluation(mdp, policy, R, method="direct")
+        np.testing.assert_allclose(iterative, direct, atol=1e-10 / (1 - 0.99))
+
+    def test_inputs_are_not_modified(self, garnet):
+        import scipy.sparse as sp
+
+        rng = np.random.default_rng(9)
+        R = rng.normal(size=(3, 30))
+        V0 = np.ascontiguousarray(rng.normal(size=(30, 3))).T  # a transposed view
+        before = V0.copy()
+        value_iteration(garnet, R, V0=V0)
+        np.testing.assert_array_equal(V0, before)
+        matrix = sp.csr_array(garnet.transitions * (1 - 5e-9))
+        data = matrix.data.copy()
+        TabularMDP(matrix, garnet.features, gamma=0.9, initial=garnet.initial)
+        np.testing.assert_array_equal(matrix.data, data)
+
+
+def test_iteration_arguments_are_checked(grid, garnet):
+    R = grid.reward(grid.true_weights)
+    with pytest.raises(ValueError, match="max_iter: expected a positive integer"):
+        value_iteration(grid, R, max_iter=0)
+    with pytest.raises(ValueError, match="max_iter: expected a positive integer"):
+        soft_value_iteration(grid, R, max_iter=0)
+    with pytest.raises(ValueError, match="tol: expected a positive tolerance"):
+        occupancy(grid, np.full((64, 5), 0.2), tol=-1)
+    mdp = garnet.replace(gamma=1.0, horizon=5)
+    with pytest.raises(ValueError, match=r"pass a batch of stationary policies as \(n, 1, S, A\)"):
+        rl.metrics.fraction_wrong_actions(
+            mdp, np.full((3, 30, 4), 0.25), mdp.reward(mdp.true_weights)
+        )
+    batch = rl.metrics.fraction_wrong_actions(
+        mdp, np.full((3, 1, 30, 4), 0.25), mdp.reward(mdp.true_weights)
+    )
+    assert batch.shape == (3,)

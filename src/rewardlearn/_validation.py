@@ -80,3 +80,11 @@ def check_positive_int(value, name: str) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
         raise ValueError(f"{name}: expected a positive integer, got {value!r}")
     return int(value)
+
+
+def check_tol(tol) -> float:
+    """``tol`` as a positive float."""
+    tol = float(tol)
+    if not tol > 0:
+        raise ValueError(f"tol: expected a positive tolerance, got {tol}")
+    return tol

@@ -1,8 +1,10 @@
 """How good is a learned reward or policy, measured against the true reward.
 
-All functions accept a batch of policies ``(n, S, A)`` (or ``(n, H, S, A)`` for a finite
-horizon) and return one number per policy. The true reward may be a single ``(S,)`` /
-``(S, A)`` reward or a batch of n rewards, one per policy.
+All functions accept a batch of policies ``(n, S, A)`` and return one number per policy.
+With a finite horizon H, policies follow the planners' convention: ``(S, A)`` stationary,
+``(H, S, A)`` time-indexed, ``(n, H, S, A)`` a batch and ``(n, 1, S, A)`` a batch of
+stationary policies. The true reward may be a single ``(S,)`` / ``(S, A)`` reward or a
+batch of n rewards, one per policy.
 """
 
 from __future__ import annotations
@@ -14,8 +16,8 @@ import numpy as np
 from rewardlearn._validation import as_float_array
 from rewardlearn.data.trajectory import Trajectory, trajectory_returns
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import resolve_horizon
-from rewardlearn.planning.evaluation import policy_evaluation
+from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, to_public
+from rewardlearn.planning.evaluation import batch_size, policy_evaluation
 from rewardlearn.planning.value_iteration import default_tie_tol, value_iteration
 
 __all__ = [
@@ -130,7 +132,8 @@ def fraction_wrong_actions(
 
     Args:
         mdp: The MDP.
-        policy: ``([n,] S, A)`` or, for a finite horizon, ``([n,] [H,] S, A)``.
+        policy: ``([n,] S, A)``; for a finite horizon ``(S, A)``, ``(H, S, A)`` or
+            ``(n, H or 1, S, A)``.
         reward: The true reward.
         states: States to average over (mask or indices); defaults to non-terminal states.
         horizon: Finite horizon; defaults to ``mdp.horizon``.
@@ -140,20 +143,24 @@ def fraction_wrong_actions(
         A float in [0, 1], or ``(n,)`` for a batch.
     """
     H = resolve_horizon(mdp, horizon)
+    internal, policy_batched = policy_to_internal(mdp, policy, H)
+    pi = to_public(internal, True, actions=True)  # (n, [H or 1,] S, A)
     optimal = optimal_actions(mdp, reward, horizon=H, tie_tol=tie_tol)
-    pi = as_float_array(policy, "policy", ndim=(2, 3, 4))
-    if pi.shape[-2:] != (mdp.n_states, mdp.n_actions):
-        raise ValueError(
-            f"policy: expected last dimensions ({mdp.n_states}, {mdp.n_actions}), got {pi.shape}"
-        )
-    wrong = np.where(optimal, 0.0, pi).sum(axis=-1)  # (..., S)
+    reward_batched = optimal.ndim == (4 if H is not None else 3)
+    if reward_batched:
+        batch_size(pi.shape[0], optimal.shape[0])
+    else:
+        optimal = optimal[None]
+    wrong = np.where(optimal, 0.0, pi).sum(axis=-1)  # (n, [H,] S)
     if states is None:
         mask = ~mdp.terminal if not mdp.terminal.all() else np.ones(mdp.n_states, bool)
     else:
         mask = np.zeros(mdp.n_states, dtype=bool)
         mask[np.asarray(states)] = True
     wrong = wrong[..., mask].mean(axis=-1)
-    return wrong.mean(axis=-1) if H is not None else wrong  # finite horizon: average over t
+    if H is not None:
+        wrong = wrong.mean(axis=-1)  # average over time steps too
+    return wrong if policy_batched or reward_batched else float(wrong[0])
 
 
 def alignment(weights, reference):

@@ -31,7 +31,8 @@ class TabularMDP:
 
     Args:
         transitions: Dense array ``(S, A, S)`` or sparse matrix ``(S * A, S)`` of
-            probabilities; every row must sum to 1 (tolerance 1e-8).
+            probabilities; every row must sum to 1 (tolerance 1e-8) and is rescaled to sum
+            to 1 exactly. The MDP keeps its own copy.
         features: ``(S, d)`` state features or ``(S, A, d)`` state-action features.
         gamma: Discount factor. Must lie in [0, 1) unless ``horizon`` is given, in which
             case 1 is allowed.
@@ -60,7 +61,7 @@ class TabularMDP:
         name: str | None = None,
     ) -> None:
         self.transitions, self.n_states, self.n_actions = _as_transition_matrix(transitions)
-        self.features = _as_features(features, self.n_states, self.n_actions)
+        self.features = _as_features(features, self.n_states, self.n_actions).copy()
         self.horizon = None if horizon is None else check_positive_int(horizon, "horizon")
         self.gamma = _as_gamma(gamma, finite_horizon=self.horizon is not None)
         self.initial = _as_initial(initial, self.n_states)
@@ -167,7 +168,7 @@ class TabularMDP:
 # ---------------------------------------------------------------------- validation helpers
 def _as_transition_matrix(transitions) -> tuple[sp.csr_array, int, int]:
     if sp.issparse(transitions):
-        matrix = sp.csr_array(transitions, dtype=np.float64)
+        matrix = sp.csr_array(transitions, dtype=np.float64, copy=True)
         rows, n_states = matrix.shape
         if n_states == 0 or rows % n_states != 0:
             raise ValueError(
@@ -207,6 +208,9 @@ def _as_transition_matrix(transitions) -> tuple[sp.csr_array, int, int]:
             f"transitions: each row P(. | s, a) must sum to 1 (tolerance {PROBABILITY_ATOL:g}); "
             f"state {row // n_actions}, action {row % n_actions} sums to {float(sums[row]):.12g}"
         )
+    # rows within tolerance are rescaled to sum to 1 exactly (to rounding): the planners'
+    # span-based stopping relies on T(V + c) = T V + gamma c, which needs stochastic rows
+    matrix.data /= np.repeat(sums, np.diff(matrix.indptr))
     matrix.sort_indices()
     return matrix, int(n_states), int(n_actions)
 
@@ -254,7 +258,7 @@ def _as_initial(initial, n_states: int) -> np.ndarray:
             f"initial: expected a distribution over {n_states} states, got shape {p.shape}"
         )
     check_distribution(p, "initial")
-    return p
+    return p / p.sum()
 
 
 def _as_terminal(terminal, n_states: int) -> np.ndarray:

@@ -48,7 +48,7 @@ def values_to_internal(mdp: TabularMDP, V0, n: int) -> np.ndarray:
     if V.shape == (S,):
         return np.repeat(V[:, None], n, axis=1)
     if V.shape == (n, S):
-        return np.ascontiguousarray(V.T)
+        return np.array(V.T, order="C")  # always a copy: the planners write into it
     raise ValueError(f"V0: expected shape ({S},) or ({n}, {S}) to match the reward, got {V.shape}")
 
 
@@ -58,6 +58,8 @@ def policy_to_internal(mdp: TabularMDP, policy, horizon: int | None) -> tuple[np
     Infinite horizon: ``(S, A)`` or a batch ``(n, S, A)``, returned as ``(A, S, n)``.
     Finite horizon H: ``(S, A)`` (stationary), ``(H, S, A)`` (time-indexed) or a batch
     ``(n, H, S, A)``, returned as ``(H or 1, A, S, n)``.
+
+    Rows may sum to 1 within 1e-7 (a float32 softmax does); they are rescaled to sum to 1.
 
     Returns:
         The policy in the internal layout and whether the input had a batch axis.
@@ -77,6 +79,8 @@ def policy_to_internal(mdp: TabularMDP, policy, horizon: int | None) -> tuple[np
             f"policy: each state's action probabilities must sum to 1, found "
             f"{float(pi.sum(axis=-1)[index]):.12g} at index {index}"
         )
+    # rescale rows within tolerance to sum to 1 exactly (to rounding), as for transitions
+    pi = pi / pi.sum(axis=-1, keepdims=True)
     if pi.ndim == 2:
         internal = pi.T[:, :, None]
         return (internal if horizon is None else internal[None]), False

@@ -41,6 +41,8 @@ def iterate(
     transitions) the loop stops on the span of the change and takes one last step from the
     extrapolated values (see ``span_stop``); otherwise it stops on the sup norm.
     """
+    if max_iter < 1:
+        raise ValueError(f"max_iter: expected a positive integer, got {max_iter}")
     residual, iteration = np.inf, 0
     for iteration in range(1, max_iter + 1):
         source = V

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rewardlearn._validation import check_tol
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import (
     backup,
@@ -14,12 +15,12 @@ from rewardlearn.planning._arrays import (
     to_public,
 )
 from rewardlearn.planning._linear import policy_transitions, solve_fixed_point
-from rewardlearn.planning.value_iteration import check_tol
 
 __all__ = ["policy_evaluation"]
 
 
-def _batch_size(n_policies: int, n_rewards: int) -> int:
+def batch_size(n_policies: int, n_rewards: int) -> int:
+    """The common batch size of policies and rewards (either may be 1)."""
     if n_policies != n_rewards and 1 not in (n_policies, n_rewards):
         raise ValueError(
             f"policy, reward: batch sizes {n_policies} and {n_rewards} differ; give equal "
@@ -61,7 +62,7 @@ def policy_evaluation(
     H = resolve_horizon(mdp, horizon)
     pi, policy_batched = policy_to_internal(mdp, policy, H)
     R, reward_batched = reward_to_internal(mdp, reward)
-    n = _batch_size(pi.shape[-1], R.shape[-1])
+    n = batch_size(pi.shape[-1], R.shape[-1])
     batched = policy_batched or reward_batched
     if H is not None:
         return to_public(_finite_horizon_values(mdp, pi, R, H, n), batched)

@@ -7,6 +7,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
+from rewardlearn._validation import check_tol
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, to_public
 from rewardlearn.planning._linear import policy_transitions, solve_fixed_point
@@ -56,6 +57,7 @@ def occupancy(
     Returns:
         An :class:`Occupancy`.
     """
+    tol = check_tol(tol)
     H = resolve_horizon(mdp, horizon)
     pi, batched = policy_to_internal(mdp, policy, H)
     gamma = mdp.gamma if discount is None else float(discount)

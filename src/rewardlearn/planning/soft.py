@@ -18,6 +18,7 @@ from functools import partial
 
 import numpy as np
 
+from rewardlearn._validation import check_tol
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.exceptions import ConvergenceWarning
 from rewardlearn.planning._arrays import (
@@ -31,7 +32,7 @@ from rewardlearn.planning._arrays import (
     values_to_internal,
 )
 from rewardlearn.planning._iterate import iterate
-from rewardlearn.planning.value_iteration import PlanningResult, check_tol, value_iteration
+from rewardlearn.planning.value_iteration import PlanningResult, value_iteration
 
 __all__ = ["boltzmann_policy", "soft_value_iteration", "softmax_policy"]
 

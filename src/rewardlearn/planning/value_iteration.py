@@ -8,6 +8,7 @@ from functools import partial
 
 import numpy as np
 
+from rewardlearn._validation import check_tol
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.exceptions import ConvergenceWarning
 from rewardlearn.planning._arrays import (
@@ -72,14 +73,6 @@ def default_tie_tol(Q: np.ndarray, gamma: float, tol: float | None) -> float:
     if tol is None:
         return rounding
     return max(rounding, 2.0 * gamma * tol / (1.0 - gamma))
-
-
-def check_tol(tol) -> float:
-    """``tol`` as a positive float."""
-    tol = float(tol)
-    if not tol > 0:
-        raise ValueError(f"tol: expected a positive tolerance, got {tol}")
-    return tol
 
 
 def value_iteration(
