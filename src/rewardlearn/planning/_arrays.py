@@ -131,6 +131,15 @@ def backup(matrix, V: np.ndarray, n_actions: int) -> np.ndarray:
     return (matrix @ V).reshape(n_actions, S, n)
 
 
+def push_forward(mdp: TabularMDP, joint: np.ndarray) -> np.ndarray:
+    """Next-state distribution ``(S, n)`` from state-action mass ``joint`` ``(A, S, n)``."""
+    A, S, n = joint.shape
+    flat = joint.reshape(A * S, n)
+    if n == 1:
+        return (mdp.forward_matrix @ flat[:, 0]).reshape(S, 1)
+    return mdp.forward_matrix @ flat
+
+
 def iteration_bound(gamma: float, tol: float, scale: float) -> int:
     """Iterations after which a gamma-contraction started within ``scale`` has residual < tol.
 

@@ -46,8 +46,8 @@ def policy_evaluation(
 
     Args:
         mdp: The MDP.
-        policy: ``(S, A)`` or ``(n, S, A)``; for a finite horizon also ``(H, S, A)`` and
-            ``(n, H, S, A)``.
+        policy: ``(S, A)`` or ``(n, S, A)``; for a finite horizon ``(S, A)``, ``(H, S, A)``
+            or ``(n, H or 1, S, A)``.
         reward: ``(S,)``, ``(S, A)``, ``(n, S)`` or ``(n, S, A)``. One policy may be
             evaluated under many rewards and many policies under one reward.
         horizon: Finite horizon; defaults to ``mdp.horizon``.

@@ -9,7 +9,12 @@ import scipy.sparse as sp
 
 from rewardlearn._validation import check_tol
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, to_public
+from rewardlearn.planning._arrays import (
+    policy_to_internal,
+    push_forward,
+    resolve_horizon,
+    to_public,
+)
 from rewardlearn.planning._linear import policy_transitions, solve_fixed_point
 
 __all__ = ["Occupancy", "feature_expectations", "occupancy"]
@@ -47,8 +52,8 @@ def occupancy(
 
     Args:
         mdp: The MDP.
-        policy: ``(S, A)`` or ``(n, S, A)``; for a finite horizon also ``(H, S, A)`` and
-            ``(n, H, S, A)``.
+        policy: ``(S, A)`` or ``(n, S, A)``; for a finite horizon ``(S, A)``, ``(H, S, A)``
+            or ``(n, H or 1, S, A)``.
         horizon: Finite horizon; defaults to ``mdp.horizon``.
         discount: Weight of step t is ``discount**t``; defaults to ``mdp.gamma``.
         tol: Stopping threshold of the iterative solver (infinite horizon).
@@ -91,8 +96,7 @@ def _forward_pass(
         joint = D * pi[min(t, len(pi) - 1)]
         state_action += weight * joint
         if t + 1 < H:
-            flat = joint.reshape(A * S, n)
-            D = (mdp.forward_matrix @ (flat[:, 0] if n == 1 else flat)).reshape(S, n)
+            D = push_forward(mdp, joint)
         weight *= discount
     return state_action.sum(axis=0), state_action
 
