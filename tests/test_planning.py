@@ -402,3 +402,19 @@ def test_iteration_arguments_are_checked(grid, garnet):
         mdp, np.full((3, 1, 30, 4), 0.25), mdp.reward(mdp.true_weights)
     )
     assert batch.shape == (3,)
+
+
+def test_occupancy_from_a_given_start_measure(garnet):
+    policy = np.random.default_rng(10).dirichlet(np.ones(4), size=30)
+    start = np.random.default_rng(11).dirichlet(np.ones(30))
+    given = occupancy(garnet, policy, initial=start)
+    replaced = occupancy(garnet.replace(initial=start), policy)
+    np.testing.assert_allclose(given.state_action, replaced.state_action, atol=1e-12)
+    # mass entering at step 2 of a 9-step horizon is the 7-step occupancy, discounted twice
+    H, injected = 9, np.zeros((9, 30))
+    injected[2] = start
+    later = occupancy(garnet, policy, horizon=H, initial=injected)
+    shorter = occupancy(garnet.replace(initial=start), policy, horizon=H - 2)
+    np.testing.assert_allclose(later.state, garnet.gamma**2 * shorter.state, atol=1e-12)
+    with pytest.raises(ValueError, match=r"initial: expected shape \(30,\)"):
+        occupancy(garnet, policy, initial=np.ones((3, 30)))

@@ -7,7 +7,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from rewardlearn._validation import check_tol
+from rewardlearn._validation import as_float_array, check_tol
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import (
     policy_to_internal,
@@ -40,6 +40,7 @@ def occupancy(
     discount: float | None = None,
     tol: float = 1e-12,
     method: str = "iterative",
+    initial=None,
 ) -> Occupancy:
     """Visitation of policies from the MDP's initial distribution.
 
@@ -58,6 +59,10 @@ def occupancy(
         discount: Weight of step t is ``discount**t``; defaults to ``mdp.gamma``.
         tol: Stopping threshold of the iterative solver (infinite horizon).
         method: ``"iterative"`` or ``"direct"`` (infinite horizon).
+        initial: Start measure ``(S,)`` replacing ``mdp.initial``; it may be any finite
+            signed measure (as in the adjoint computation of MaxEnt IRL gradients). With a
+            finite horizon it may also be ``(H, S)``: mass entering at each step t, weighted
+            like the rest by ``discount**t``.
 
     Returns:
         An :class:`Occupancy`.
@@ -68,14 +73,15 @@ def occupancy(
     gamma = mdp.gamma if discount is None else float(discount)
     if not 0.0 <= gamma <= 1.0:
         raise ValueError(f"discount: expected a value in [0, 1], got {gamma}")
+    start = _start_measure(mdp, initial, H)
     if H is not None:
-        state, state_action = _forward_pass(mdp, pi, H, gamma)
+        state, state_action = _forward_pass(mdp, pi, H, gamma, start)
         return Occupancy(to_public(state, batched), to_public(state_action, batched, actions=True))
     if gamma >= 1.0:
         raise ValueError("discount: an infinite-horizon occupancy needs a discount below 1")
     S, n = mdp.n_states, pi.shape[-1]
     M_transposed = sp.csr_array(policy_transitions(mdp, pi).T)
-    rhs = np.tile(mdp.initial, n)
+    rhs = np.tile(start[0], n)
     state = solve_fixed_point(
         M_transposed, rhs, gamma, tol=tol, method=method, n_blocks=n, norm="l1"
     )
@@ -84,12 +90,28 @@ def occupancy(
     return Occupancy(to_public(state, batched), to_public(state_action, batched, actions=True))
 
 
+def _start_measure(mdp: TabularMDP, initial, H: int | None) -> np.ndarray:
+    """The start measure as ``(1, S)``, or ``(H, S)`` for mass entering at every step."""
+    if initial is None:
+        return mdp.initial[None]
+    start = as_float_array(initial, "initial", ndim=(1, 2))
+    if start.shape == (mdp.n_states,):
+        return start[None]
+    if H is not None and start.shape == (H, mdp.n_states):
+        return start
+    expected = f"({mdp.n_states},)" + ("" if H is None else f" or ({H}, {mdp.n_states})")
+    raise ValueError(f"initial: expected shape {expected}, got {start.shape}")
+
+
 def _forward_pass(
-    mdp: TabularMDP, pi: np.ndarray, H: int, discount: float
+    mdp: TabularMDP, pi: np.ndarray, H: int, discount: float, start: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Summed visitation ``(S, n)`` and ``(A, S, n)`` over H steps of ``pi`` (H or 1, A, S, n)."""
+    """Summed visitation ``(S, n)`` and ``(A, S, n)`` over H steps of ``pi`` (H or 1, A, S, n).
+
+    ``start`` ``(1 or H, S)`` is the mass entering at each step.
+    """
     S, A, n = mdp.n_states, mdp.n_actions, pi.shape[-1]
-    D = np.repeat(mdp.initial[:, None], n, axis=1)
+    D = np.repeat(start[0][:, None], n, axis=1)
     state_action = np.zeros((A, S, n))
     weight = 1.0
     for t in range(H):
@@ -97,6 +119,8 @@ def _forward_pass(
         state_action += weight * joint
         if t + 1 < H:
             D = push_forward(mdp, joint)
+            if len(start) > 1:
+                D += start[t + 1][:, None]
         weight *= discount
     return state_action.sum(axis=0), state_action
 
