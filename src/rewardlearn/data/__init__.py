@@ -9,6 +9,7 @@ from rewardlearn.data.io import (
 from rewardlearn.data.rollouts import rollouts, sample_next_states
 from rewardlearn.data.trajectory import (
     Trajectory,
+    check_trajectories,
     empirical_occupancy,
     feature_counts,
     trajectory_features,
@@ -19,6 +20,7 @@ __all__ = [
     "SCHEMA_VERSION",
     "Trajectory",
     "atomic_write_text",
+    "check_trajectories",
     "empirical_occupancy",
     "feature_counts",
     "load_trajectories",

@@ -14,6 +14,7 @@ from rewardlearn.planning._arrays import reward_table
 
 __all__ = [
     "Trajectory",
+    "check_trajectories",
     "empirical_occupancy",
     "feature_counts",
     "trajectory_features",
@@ -72,7 +73,8 @@ class Trajectory:
         return f"Trajectory(length={len(self)}{end})"
 
 
-def _check_tabular(mdp: TabularMDP, trajectories: Sequence[Trajectory]) -> None:
+def check_trajectories(mdp: TabularMDP, trajectories: Sequence[Trajectory]) -> None:
+    """Raise if ``trajectories`` is empty or holds states or actions outside ``mdp``."""
     if len(trajectories) == 0:
         raise ValueError("trajectories: expected at least one trajectory")
     for i, traj in enumerate(trajectories):
@@ -94,7 +96,7 @@ def _visit_matrix(
     state_action: bool,
 ) -> sp.csr_array:
     """Sparse ``(n, S)`` or ``(n, S * A)`` discounted visit counts, one row per trajectory."""
-    _check_tabular(mdp, trajectories)
+    check_trajectories(mdp, trajectories)
     gamma = mdp.gamma if discount is None else float(discount)
     lengths = np.array([len(t) for t in trajectories])
     states = np.concatenate([t.states for t in trajectories])

@@ -1,0 +1,10 @@
+"""Learning rewards and policies from demonstrations, one estimator per module.
+
+Every estimator follows scikit-learn habits: settings in ``__init__``, ``fit(mdp, demos)``
+returning ``self``, and learned attributes with a trailing underscore (``reward_``,
+``weights_``, ``policy_``).
+"""
+
+from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
+
+__all__ = ["MaxEntIRL", "MaxEntObjective", "maxent_log_likelihood"]
