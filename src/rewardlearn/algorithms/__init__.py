@@ -5,6 +5,13 @@ returning ``self``, and learned attributes with a trailing underscore (``reward_
 ``weights_``, ``policy_``).
 """
 
+from rewardlearn.algorithms.birl import BayesianIRL, boltzmann_log_likelihood
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
 
-__all__ = ["MaxEntIRL", "MaxEntObjective", "maxent_log_likelihood"]
+__all__ = [
+    "BayesianIRL",
+    "MaxEntIRL",
+    "MaxEntObjective",
+    "boltzmann_log_likelihood",
+    "maxent_log_likelihood",
+]
