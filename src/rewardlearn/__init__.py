@@ -5,9 +5,18 @@ The subpackages are importable as attributes: ``rewardlearn.envs``, ``rewardlear
 scipy; plotting, the command line and gymnasium load when first used.
 """
 
-from rewardlearn import algorithms, data, envs, metrics, planning
+from rewardlearn import algorithms, data, envs, metrics, planning, teaching
 from rewardlearn.exceptions import ConvergenceWarning
 
 __version__ = "0.1.0"
 
-__all__ = ["ConvergenceWarning", "__version__", "algorithms", "data", "envs", "metrics", "planning"]
+__all__ = [
+    "ConvergenceWarning",
+    "__version__",
+    "algorithms",
+    "data",
+    "envs",
+    "metrics",
+    "planning",
+    "teaching",
+]
