@@ -5,11 +5,15 @@ returning ``self``, and learned attributes with a trailing underscore (``reward_
 ``weights_``, ``policy_``).
 """
 
+from rewardlearn.algorithms.bc import BehavioralCloning
 from rewardlearn.algorithms.birl import BayesianIRL, boltzmann_log_likelihood
+from rewardlearn.algorithms.dagger import DAgger
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
 
 __all__ = [
     "BayesianIRL",
+    "BehavioralCloning",
+    "DAgger",
     "MaxEntIRL",
     "MaxEntObjective",
     "boltzmann_log_likelihood",

@@ -1,0 +1,105 @@
+"""DAgger: dataset aggregation with a queryable expert (Ross, Gordon & Bagnell 2011).
+
+Iteration i rolls out the mixture ``beta_i pi* + (1 - beta_i) pi_i`` with
+``beta_i = beta ** i`` (so the first iteration follows the expert), asks the expert which
+action it would take in every state visited, adds those labels to the data set, and
+retrains a behavioural-cloning policy on all labels so far (Algorithm 3.1).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn.algorithms._base import EstimatorMixin
+from rewardlearn.algorithms.bc import smoothed_policy
+from rewardlearn.algorithms.birl import action_counts
+from rewardlearn.data.rollouts import rollouts
+from rewardlearn.data.trajectory import Trajectory
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.planning._arrays import resolve_horizon
+
+__all__ = ["DAgger"]
+
+Expert = Callable[[np.ndarray], np.ndarray]
+"""``expert(states (n,)) -> actions (n,)``: the action the expert would take in each state."""
+
+
+def _as_expert(expert, mdp: TabularMDP) -> Expert:
+    if callable(expert):
+        return expert
+    policy = np.asarray(expert, dtype=np.float64)
+    if policy.shape != (mdp.n_states, mdp.n_actions):
+        raise ValueError(
+            f"expert: expected a callable or a policy of shape ({mdp.n_states}, "
+            f"{mdp.n_actions}), got {policy.shape}"
+        )
+    return lambda states: policy[states].argmax(axis=1)
+
+
+class DAgger(EstimatorMixin):
+    """Imitation with an expert that labels the learner's own states.
+
+    Args:
+        expert: ``expert(states) -> actions``, or an expert policy ``(S, A)`` whose most
+            likely action is the label.
+        n_iter: Aggregation rounds.
+        n_rollouts: Episodes rolled out per round.
+        horizon: Steps per episode; defaults to the MDP's horizon.
+        beta: Mixing decay; round i follows the expert with probability ``beta ** i``.
+        smoothing: Additive smoothing of the behavioural-cloning policy.
+        random_state: Seed or ``numpy.random.Generator``.
+
+    Attributes:
+        policy_: ``(S, A)`` the final learner policy.
+        counts_: ``(S, A)`` aggregated expert labels (plus any initial demonstrations).
+        n_queries_: How many states the expert labelled.
+    """
+
+    def __init__(
+        self,
+        expert,
+        *,
+        n_iter: int = 10,
+        n_rollouts: int = 10,
+        horizon: int | None = None,
+        beta: float = 0.5,
+        smoothing: float = 0.1,
+        random_state=None,
+    ) -> None:
+        self.expert = expert
+        self.n_iter = n_iter
+        self.n_rollouts = n_rollouts
+        self.horizon = horizon
+        self.beta = beta
+        self.smoothing = smoothing
+        self.random_state = random_state
+
+    def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory] | None = None) -> DAgger:
+        """Run the aggregation rounds, optionally seeded with demonstrations; returns self."""
+        label = _as_expert(self.expert, mdp)
+        n_iter = check_positive_int(self.n_iter, "n_iter")
+        n_rollouts = check_positive_int(self.n_rollouts, "n_rollouts")
+        if not 0.0 <= self.beta <= 1.0:
+            raise ValueError(f"beta: expected a mixing decay in [0, 1], got {self.beta}")
+        H = resolve_horizon(mdp, self.horizon)
+        if H is None:
+            raise ValueError("horizon: the MDP has no horizon, so DAgger needs one")
+        rng = as_rng(self.random_state)
+        S, A = mdp.n_states, mdp.n_actions
+        counts = np.zeros((S, A)) if not demonstrations else action_counts(mdp, demonstrations)
+        learner = smoothed_policy(counts, self.smoothing)
+        queries = 0
+        for i in range(n_iter):
+            expert_policy = np.eye(A)[label(np.arange(S))]
+            mixture = self.beta**i * expert_policy + (1 - self.beta**i) * learner
+            visited = np.concatenate([t.states for t in rollouts(mdp, mixture, n_rollouts, H, rng)])
+            np.add.at(counts, (visited, label(visited)), 1.0)
+            queries += len(visited)
+            learner = smoothed_policy(counts, self.smoothing)
+        self.policy_ = learner
+        self.counts_ = counts
+        self.n_queries_ = queries
+        return self
