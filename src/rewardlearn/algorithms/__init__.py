@@ -8,9 +8,11 @@ returning ``self``, and learned attributes with a trailing underscore (``reward_
 from rewardlearn.algorithms.bc import BehavioralCloning
 from rewardlearn.algorithms.birl import BayesianIRL, boltzmann_log_likelihood
 from rewardlearn.algorithms.dagger import DAgger
+from rewardlearn.algorithms.lp_irl import LPIRL
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
 
 __all__ = [
+    "LPIRL",
     "BayesianIRL",
     "BehavioralCloning",
     "DAgger",
