@@ -5,6 +5,7 @@ returning ``self``, and learned attributes with a trailing underscore (``reward_
 ``weights_``, ``policy_``).
 """
 
+from rewardlearn.algorithms.apprenticeship import Apprenticeship
 from rewardlearn.algorithms.bc import BehavioralCloning
 from rewardlearn.algorithms.birl import BayesianIRL, boltzmann_log_likelihood
 from rewardlearn.algorithms.dagger import DAgger
@@ -13,6 +14,7 @@ from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log
 
 __all__ = [
     "LPIRL",
+    "Apprenticeship",
     "BayesianIRL",
     "BehavioralCloning",
     "DAgger",

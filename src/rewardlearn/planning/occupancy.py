@@ -131,6 +131,7 @@ def feature_expectations(
     *,
     horizon: int | None = None,
     discount: float | None = None,
+    initial=None,
 ) -> np.ndarray:
     """Expected discounted feature counts ``mu(pi) = E[sum_t discount**t phi(s_t[, a_t])]``.
 
@@ -142,6 +143,7 @@ def feature_expectations(
         policy: A policy as for :func:`occupancy`, or an :class:`Occupancy` already computed.
         horizon: Finite horizon; defaults to ``mdp.horizon``.
         discount: Defaults to ``mdp.gamma``.
+        initial: Start distribution replacing ``mdp.initial`` (see :func:`occupancy`).
 
     Returns:
         ``(d,)``, or ``(n, d)`` for a batch of policies.
@@ -149,7 +151,7 @@ def feature_expectations(
     occ = (
         policy
         if isinstance(policy, Occupancy)
-        else occupancy(mdp, policy, horizon=horizon, discount=discount)
+        else occupancy(mdp, policy, horizon=horizon, discount=discount, initial=initial)
     )
     if mdp.state_action_features:
         return np.tensordot(occ.state_action, mdp.features, axes=([-2, -1], [0, 1]))

@@ -1,0 +1,56 @@
+import numpy as np
+import pytest
+
+import rewardlearn as rl
+from rewardlearn.algorithms import Apprenticeship
+
+
+def boltzmann_world(seed):
+    mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, rng=seed)
+    reward = mdp.reward(mdp.true_weights)
+    expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
+    return mdp, reward, rl.data.rollouts(mdp, expert, 20, 30, rng=seed + 100)
+
+
+@pytest.mark.parametrize("method", ["projection", "max_margin"])
+def test_best_feature_matching_reward_is_near_optimal(method):
+    scores = []
+    for seed in range(5):
+        mdp, reward, demos = boltzmann_world(seed)
+        learner = Apprenticeship(method=method, random_state=seed).fit(mdp, demos)
+        scores.append(rl.metrics.nevd(mdp, learner.policy_, reward))
+        # the closest mixture is at least as close as the best single policy
+        mixture = learner.mixture_weights_ @ learner.feature_expectations_
+        gaps = np.linalg.norm(
+            learner.feature_expectations_ - learner.expert_feature_expectations_, axis=1
+        )
+        assert np.linalg.norm(mixture - learner.expert_feature_expectations_) <= gaps.min() + 1e-9
+        assert learner.mixture_weights_.sum() == pytest.approx(1.0)
+    assert np.mean(scores) <= 0.05
+
+
+def test_projection_margins_never_grow():
+    mdp, _, demos = boltzmann_world(1)
+    learner = Apprenticeship(method="projection", max_iter=40, random_state=0).fit(mdp, demos)
+    assert np.all(np.diff(learner.margins_) <= 1e-12)
+
+
+def test_max_margin_matches_an_optimal_expert_exactly():
+    mdp = rl.envs.feature_gridworld(5, 4, gamma=0.9, rng=2)
+    reward = mdp.reward(mdp.true_weights)
+    expert = rl.planning.value_iteration(mdp, reward, horizon=10).policy
+    # one demonstration from every start state: mu_E is the expert's exact expectation
+    demos = []
+    for start in range(mdp.n_states):
+        demos += rl.data.rollouts(mdp.replace(initial=start), expert, 1, 10, rng=start)
+    learner = Apprenticeship(method="max_margin", epsilon=1e-6, random_state=0).fit(mdp, demos)
+    assert learner.margins_[-1] <= 1e-6
+    mixture = learner.mixture_weights_ @ learner.feature_expectations_
+    np.testing.assert_allclose(mixture, learner.expert_feature_expectations_, atol=1e-3)
+    assert rl.metrics.nevd(mdp, learner.policy_, reward) < 0.05
+
+
+def test_bad_method():
+    mdp, _, demos = boltzmann_world(0)
+    with pytest.raises(ValueError, match="method: expected one of"):
+        Apprenticeship(method="boosting").fit(mdp, demos)
