@@ -11,6 +11,7 @@ from rewardlearn.algorithms.birl import BayesianIRL, boltzmann_log_likelihood
 from rewardlearn.algorithms.dagger import DAgger
 from rewardlearn.algorithms.lp_irl import LPIRL
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
+from rewardlearn.algorithms.mmp import MaxMarginPlanning
 
 __all__ = [
     "LPIRL",
@@ -20,6 +21,7 @@ __all__ = [
     "DAgger",
     "MaxEntIRL",
     "MaxEntObjective",
+    "MaxMarginPlanning",
     "boltzmann_log_likelihood",
     "maxent_log_likelihood",
 ]
