@@ -20,7 +20,8 @@ def test_demo_prints_a_table_and_writes_plots(tmp_path, capsys):
     assert "FeatureGrid-8x8-v0" in out and "Boltzmann expert nEVD" in out
     from matplotlib.image import imread
 
-    for name in ("reward.png", "value.png", "policy.png"):
+    assert "MaxEnt IRL nEVD" in out and "Bayesian IRL nEVD" in out
+    for name in ("reward.png", "value.png", "policy.png", "learned-rewards.png"):
         image = imread(tmp_path / name)
         assert image.shape[0] > 200 and image.shape[1] > 200
         assert np.std(image[..., :3]) > 0.05  # not blank
@@ -28,6 +29,19 @@ def test_demo_prints_a_table_and_writes_plots(tmp_path, capsys):
         tmp_path / "demos.json", mdp=rl.envs.make("FeatureGrid-8x8-v0", rng=3)
     )
     assert len(demos) == 20 and all(len(d) == 30 for d in demos)
+
+
+@pytest.mark.parametrize("algo", ["maxent", "birl", "mmp", "apprenticeship", "lp"])
+def test_irl_learns_and_plots(tmp_path, capsys, algo):
+    assert main(["irl", "--algo", algo, "--out", str(tmp_path), "--seed", "1"]) == 0
+    out = capsys.readouterr().out
+    nevd = float(next(line for line in out.splitlines() if "nEVD" in line).split("│")[-2])
+    assert 0.0 <= nevd < 0.2
+    from matplotlib.image import imread
+
+    image = imread(tmp_path / f"{algo}.png")
+    assert image.shape[1] >= 1.9 * image.shape[0]  # truth and learned side by side
+    assert np.std(image[..., :3]) > 0.05
 
 
 def test_demo_on_a_non_grid_world(tmp_path, capsys):

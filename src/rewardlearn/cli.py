@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -30,19 +32,33 @@ def _parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True)
 
     demo = commands.add_parser(
-        "demo", help="plan an expert, roll out demonstrations, print a table and write plots"
+        "demo",
+        help="plan an expert, roll out demonstrations, learn the reward back, print and plot",
     )
-    demo.add_argument("--env", default="FeatureGrid-8x8-v0", help="registered environment name")
-    demo.add_argument("--seed", type=int, default=0, help="seed for the world and the rollouts")
+    _world_arguments(demo)
     demo.add_argument(
         "--out", type=Path, default=Path("demo-output"), help="folder for the PNGs and demos.json"
     )
-    demo.add_argument("--demos", type=int, default=20, help="number of demonstrations")
-    demo.add_argument("--horizon", type=int, default=30, help="steps per demonstration")
-    demo.add_argument("--beta", type=float, default=10.0, help="expert rationality (on Q*)")
+
+    irl = commands.add_parser(
+        "irl", help="learn a reward from demonstrations and compare it with the true one"
+    )
+    irl.add_argument("--algo", choices=sorted(ALGORITHMS), default="maxent", help="the method")
+    _world_arguments(irl)
+    irl.add_argument(
+        "--out", type=Path, default=Path("irl-output"), help="folder for the reward heatmaps"
+    )
 
     commands.add_parser("envs", help="list the registered environments")
     return parser
+
+
+def _world_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--env", default="FeatureGrid-8x8-v0", help="registered environment name")
+    parser.add_argument("--seed", type=int, default=0, help="seed for the world and the rollouts")
+    parser.add_argument("--demos", type=int, default=20, help="number of demonstrations")
+    parser.add_argument("--horizon", type=int, default=30, help="steps per demonstration")
+    parser.add_argument("--beta", type=float, default=10.0, help="expert rationality (on Q*)")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -51,6 +67,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if arguments.command == "envs":
             return _list_envs()
+        if arguments.command == "irl":
+            return _irl(arguments)
         return _demo(arguments)
     except ValueError as error:
         print(f"rewardlearn {arguments.command}: {error}", file=sys.stderr)
@@ -75,62 +93,156 @@ def _list_envs() -> int:
     return 0
 
 
-def _demo(arguments: argparse.Namespace) -> int:
-    _require_cli_extra()
-    from rich.console import Console
-    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
-    from rich.table import Table
+class _World(NamedTuple):
+    """A registered world with its planted reward, the expert and its demonstrations."""
 
+    mdp: rl.envs.TabularMDP
+    true_reward: np.ndarray
+    optimal: rl.planning.PlanningResult
+    expert: np.ndarray
+    demos: list
+
+
+def _make_world(arguments: argparse.Namespace) -> _World:
     if arguments.demos < 1 or arguments.horizon < 1:
         raise ValueError("--demos and --horizon must be positive")
     spec = rl.envs.spec(arguments.env)
-    console = Console()
-    steps = ["build the world", "plan the expert", "roll out demonstrations", "evaluate", "plot"]
-    progress = Progress(
-        TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
-        console=console, transient=True,
+    mdp = spec.make(**({"rng": arguments.seed} if "rng" in spec.kwargs else {}))
+    if mdp.true_weights is None:
+        raise ValueError(f"--env: {arguments.env} has no planted reward to demonstrate")
+    true_reward = mdp.reward(mdp.true_weights)
+    optimal = rl.planning.value_iteration(mdp, true_reward)
+    expert = rl.planning.softmax_policy(optimal.Q, arguments.beta)
+    demos = rl.data.rollouts(
+        mdp, expert, arguments.demos, mdp.horizon or arguments.horizon,
+        rng=arguments.seed + 1, reward=true_reward,
     )  # fmt: skip
-    with progress:
-        task = progress.add_task(steps[0], total=len(steps))
-        seeded = {"rng": arguments.seed} if "rng" in spec.kwargs else {}
-        mdp = spec.make(**seeded)
-        if mdp.true_weights is None:
-            raise ValueError(f"--env: {arguments.env} has no planted reward to demonstrate")
-        true_reward = mdp.reward(mdp.true_weights)
-        progress.update(task, advance=1, description=steps[1])
-        optimal = rl.planning.value_iteration(mdp, true_reward)
-        expert = rl.planning.softmax_policy(optimal.Q, arguments.beta)
-        progress.update(task, advance=1, description=steps[2])
-        horizon = mdp.horizon or arguments.horizon
-        demos = rl.data.rollouts(
-            mdp, expert, arguments.demos, horizon, rng=arguments.seed + 1, reward=true_reward
-        )
-        progress.update(task, advance=1, description=steps[3])
-        rows = _demo_rows(mdp, true_reward, optimal, expert, demos, arguments)
-        progress.update(task, advance=1, description=steps[4])
-        written = _demo_plots(mdp, true_reward, optimal, arguments.out)
-        arguments.out.mkdir(parents=True, exist_ok=True)
-        demo_file = arguments.out / "demos.json"
-        rl.data.save_trajectories(
-            demo_file, demos, metadata={"env": arguments.env, "seed": arguments.seed}
-        )
-        written.append(demo_file)
-        progress.update(task, advance=1)
+    return _World(mdp, true_reward, optimal, expert, demos)
 
-    table = Table(title=f"rewardlearn demo: {mdp.name} (seed {arguments.seed})")
+
+def _learners(seed: int) -> dict[str, Callable[[], object]]:
+    from rewardlearn import algorithms
+
+    return {
+        "maxent": algorithms.MaxEntIRL,
+        "birl": lambda: algorithms.BayesianIRL(n_samples=1000, burn_in=300, random_state=seed),
+        "mmp": algorithms.MaxMarginPlanning,
+        "apprenticeship": lambda: algorithms.Apprenticeship(random_state=seed),
+        "lp": algorithms.LPIRL,
+    }
+
+
+ALGORITHMS = {
+    "maxent": "MaxEnt IRL",
+    "birl": "Bayesian IRL",
+    "mmp": "max margin planning",
+    "apprenticeship": "apprenticeship (projection)",
+    "lp": "LP IRL",
+}
+
+
+def _learn(world: _World, algo: str, seed: int) -> tuple[object, list[tuple[str, str]]]:
+    """Fit one method and the table rows that judge its reward against the truth."""
+    start = time.perf_counter()
+    learner = _learners(seed)[algo]().fit(world.mdp, world.demos)
+    seconds = time.perf_counter() - start
+    name = ALGORITHMS[algo]
+    rows = [
+        (
+            f"{name} nEVD",
+            f"{rl.metrics.nevd(world.mdp, learner.policy_, world.true_reward):.4f}",
+        )
+    ]
+    weights = getattr(learner, "weights_", None)
+    if weights is not None and weights.shape == world.mdp.true_weights.shape:
+        alignment = rl.metrics.alignment(weights, world.mdp.true_weights)
+        rows.append((f"{name} alignment", f"{alignment:.3f}"))
+    rows.append((f"{name} fit time", f"{seconds:.2f} s"))
+    return learner, rows
+
+
+def _print_table(console, title: str, rows: list[tuple[str, str]]) -> None:
+    from rich.table import Table
+
+    table = Table(title=title)
     table.add_column("quantity")
     table.add_column("value", justify="right")
     for name, value in rows:
         table.add_row(name, value)
     console.print(table)
-    if mdp.grid_shape is None:
+
+
+def _progress(console):
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    return Progress(
+        TextColumn("{task.description}"), BarColumn(), TimeElapsedColumn(),
+        console=console, transient=True,
+    )  # fmt: skip
+
+
+def _demo(arguments: argparse.Namespace) -> int:
+    _require_cli_extra()
+    from rich.console import Console
+
+    console = Console()
+    with _progress(console) as progress:
+        task = progress.add_task("plan the expert and roll out demonstrations", total=4)
+        world = _make_world(arguments)
+        progress.update(task, advance=1, description="evaluate the expert")
+        rows = _demo_rows(world, arguments)
+        learned = {}
+        methods = ["maxent"] if world.mdp.horizon else ["maxent", "birl"]
+        progress.update(task, advance=1, description="learn the reward back")
+        for algo in methods:
+            learned[algo], more = _learn(world, algo, arguments.seed)
+            rows += more
+        progress.update(task, advance=1, description="plot")
+        written = _demo_plots(world, learned, arguments.out)
+        arguments.out.mkdir(parents=True, exist_ok=True)
+        demo_file = arguments.out / "demos.json"
+        rl.data.save_trajectories(
+            demo_file, world.demos, metadata={"env": arguments.env, "seed": arguments.seed}
+        )
+        written.append(demo_file)
+        progress.update(task, advance=1)
+
+    _print_table(console, f"rewardlearn demo: {world.mdp.name} (seed {arguments.seed})", rows)
+    if world.mdp.grid_shape is None:
         console.print("no plots: this environment is not a grid world")
     console.print("wrote " + ", ".join(str(path) for path in written))
     return 0
 
 
-def _demo_rows(mdp, true_reward, optimal, expert, demos, arguments) -> list[tuple[str, str]]:
+def _irl(arguments: argparse.Namespace) -> int:
+    _require_cli_extra()
+    from rich.console import Console
+
+    from rewardlearn import plotting
+
+    console = Console()
+    with _progress(console) as progress:
+        task = progress.add_task("plan the expert and roll out demonstrations", total=2)
+        world = _make_world(arguments)
+        progress.update(task, advance=1, description=f"learn with {ALGORITHMS[arguments.algo]}")
+        learner, rows = _learn(world, arguments.algo, arguments.seed)
+        progress.update(task, advance=1)
+    title = f"rewardlearn irl --algo {arguments.algo}: {world.mdp.name} (seed {arguments.seed})"
+    _print_table(console, title, [("demonstrations", str(len(world.demos))), *rows])
+    if world.mdp.grid_shape is not None:
+        figure = plotting.plot_reward_comparison(
+            world.mdp,
+            {"true reward": world.true_reward, ALGORITHMS[arguments.algo]: learner.reward_},
+        )
+        console.print(
+            f"wrote {plotting.save_figure(figure, arguments.out / f'{arguments.algo}.png')}"
+        )
+    return 0
+
+
+def _demo_rows(world: _World, arguments: argparse.Namespace) -> list[tuple[str, str]]:
     """The demo table: the world, the expert and what its demonstrations show."""
+    mdp, true_reward, optimal, expert, demos = world
     uniform = np.full((mdp.n_states, mdp.n_actions), 1.0 / mdp.n_actions)
     horizon = mdp.horizon
     best = float(optimal.V[0] @ mdp.initial) if horizon else float(optimal.V @ mdp.initial)
@@ -161,14 +273,18 @@ def _demo_rows(mdp, true_reward, optimal, expert, demos, arguments) -> list[tupl
     ]  # fmt: skip
 
 
-def _demo_plots(mdp, true_reward, optimal, out: Path) -> list[Path]:
+def _demo_plots(world: _World, learned: dict, out: Path) -> list[Path]:
+    mdp = world.mdp
     if mdp.grid_shape is None:
         return []
     from rewardlearn import plotting
 
+    true_reward = world.true_reward
     reward = true_reward if true_reward.ndim == 1 else true_reward.max(axis=1)
-    V = optimal.V[0] if mdp.horizon else optimal.V
-    policy = optimal.policy[0] if mdp.horizon else optimal.policy
+    V = world.optimal.V[0] if mdp.horizon else world.optimal.V
+    policy = world.optimal.policy[0] if mdp.horizon else world.optimal.policy
+    comparison = {"true reward": reward}
+    comparison.update({ALGORITHMS[algo]: learner.reward_ for algo, learner in learned.items()})
     return [
         plotting.save_figure(plotting.plot_values(mdp, reward, title="true reward"),
                              out / "reward.png"),
@@ -176,6 +292,8 @@ def _demo_plots(mdp, true_reward, optimal, out: Path) -> list[Path]:
                              out / "value.png"),
         plotting.save_figure(plotting.plot_policy(mdp, policy, values=V, title="optimal policy"),
                              out / "policy.png"),
+        plotting.save_figure(plotting.plot_reward_comparison(mdp, comparison),
+                             out / "learned-rewards.png"),
     ]  # fmt: skip
 
 

@@ -13,7 +13,7 @@ import numpy as np
 from rewardlearn.envs.gridworld import ACTION_NAMES
 from rewardlearn.envs.mdp import TabularMDP
 
-__all__ = ["plot_policy", "plot_values", "save_figure"]
+__all__ = ["plot_policy", "plot_reward_comparison", "plot_values", "save_figure"]
 
 
 def _grid(mdp: TabularMDP) -> tuple[int, int]:
@@ -97,6 +97,35 @@ def plot_policy(mdp: TabularMDP, policy, *, values=None, ax=None, title: str = "
     shown = stay > 0.02
     # marker area in points^2, scaled with the cell size so large grids stay readable
     ax.scatter(c[shown], r[shown], s=(60.0 / cols) ** 2 * stay[shown], color="tab:red")
+    return figure
+
+
+def plot_reward_comparison(mdp: TabularMDP, rewards: dict[str, np.ndarray]):
+    """Heatmaps of several rewards side by side, each standardised.
+
+    Rewards learned from behaviour are known only up to scale and shift, so each map shows
+    ``(R - mean) / std`` on a common colour scale.
+
+    Args:
+        mdp: A grid world.
+        rewards: Title to ``(S,)`` reward, e.g. ``{"true": R, "MaxEnt IRL": irl.reward_}``.
+
+    Returns:
+        The matplotlib ``Figure``.
+    """
+    from matplotlib.figure import Figure
+
+    rows, cols = _grid(mdp)
+    figure = Figure(figsize=(3.2 * len(rewards), 3.2), layout="constrained")
+    axes = figure.subplots(1, len(rewards), squeeze=False)[0]
+    for ax, (title, reward) in zip(axes, rewards.items(), strict=True):
+        values = np.asarray(reward, dtype=float).reshape(rows, cols)
+        spread = values.std()
+        standardised = (values - values.mean()) / (spread if spread > 0 else 1.0)
+        ax.imshow(standardised, cmap="viridis", vmin=-2.5, vmax=2.5)
+        ax.set_title(title)
+        ax.set_xticks([])
+        ax.set_yticks([])
     return figure
 
 

@@ -104,5 +104,7 @@ def test_bad_input():
         BayesianIRL(proposal="hmc").fit(mdp, demos)
     with pytest.raises(ValueError, match="at least one trajectory"):
         BayesianIRL().fit(mdp, [])
+    with pytest.raises(ValueError, match="BayesianIRL works on discounted infinite-horizon"):
+        BayesianIRL().fit(mdp.replace(horizon=30), demos)
     with pytest.raises(ValueError, match="action index outside"):
         BayesianIRL().fit(mdp, [rl.data.Trajectory([0], [9])])

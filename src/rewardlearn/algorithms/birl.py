@@ -69,6 +69,7 @@ class BayesianIRL(EstimatorMixin):
         bound: Box half-width for PolicyWalk.
         reward: ``"linear"`` in the MDP's features or ``"tabular"``.
         tol: Value-iteration tolerance for each likelihood evaluation.
+        warm_start: Start each proposal's value iteration from the chain's current values.
         random_state: Seed or ``numpy.random.Generator``.
 
     Attributes:
@@ -97,6 +98,7 @@ class BayesianIRL(EstimatorMixin):
         bound: float = 1.0,
         reward: str = "linear",
         tol: float = 1e-6,
+        warm_start: bool = True,
         random_state=None,
     ) -> None:
         self.beta = beta
@@ -110,6 +112,7 @@ class BayesianIRL(EstimatorMixin):
         self.bound = bound
         self.reward = reward
         self.tol = tol
+        self.warm_start = warm_start
         self.random_state = random_state
 
     def _check(self) -> None:
@@ -125,6 +128,11 @@ class BayesianIRL(EstimatorMixin):
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> BayesianIRL:
         """Sample the posterior over reward weights; returns self."""
         self._check()
+        if mdp.horizon is not None:
+            raise ValueError(
+                "mdp: BayesianIRL works on discounted infinite-horizon MDPs; this one has a "
+                "horizon (use mdp.replace(horizon=None) with gamma < 1)"
+            )
         rng = as_rng(self.random_state)
         counts = action_counts(mdp, demonstrations)
         phi = reward_features(mdp, self.reward)
@@ -132,7 +140,8 @@ class BayesianIRL(EstimatorMixin):
 
         def log_density(W, values):
             inside = np.all(np.abs(W) <= self.bound, axis=1) if self.proposal != "sphere" else None
-            result = value_iteration(mdp, linear_reward(phi, W), tol=self.tol, V0=values)
+            warm = values if self.warm_start else None
+            result = value_iteration(mdp, linear_reward(phi, W), tol=self.tol, V0=warm)
             log_likelihood = boltzmann_log_likelihood(result.Q, counts, self.beta)
             if inside is not None:
                 log_likelihood = np.where(inside, log_likelihood, -np.inf)
