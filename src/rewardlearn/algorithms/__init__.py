@@ -9,6 +9,7 @@ from rewardlearn.algorithms.apprenticeship import Apprenticeship
 from rewardlearn.algorithms.bc import BehavioralCloning
 from rewardlearn.algorithms.birl import BayesianIRL, boltzmann_log_likelihood
 from rewardlearn.algorithms.dagger import DAgger
+from rewardlearn.algorithms.deep_maxent import DeepMaxEntIRL
 from rewardlearn.algorithms.lp_irl import LPIRL
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
 from rewardlearn.algorithms.mmp import MaxMarginPlanning
@@ -19,6 +20,7 @@ __all__ = [
     "BayesianIRL",
     "BehavioralCloning",
     "DAgger",
+    "DeepMaxEntIRL",
     "MaxEntIRL",
     "MaxEntObjective",
     "MaxMarginPlanning",

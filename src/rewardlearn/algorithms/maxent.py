@@ -35,7 +35,10 @@ from rewardlearn.planning import occupancy, soft_value_iteration, value_iteratio
 from rewardlearn.planning._arrays import resolve_horizon
 from rewardlearn.planning.value_iteration import PlanningResult
 
-__all__ = ["MaxEntIRL", "MaxEntObjective", "maxent_log_likelihood"]
+__all__ = ["MaxEntIRL", "MaxEntObjective", "maxent_log_likelihood", "reward_gradient"]
+
+DIRECT_SOLVE_STATES = 2000
+"""Up to this many states the stationary adjoint occupancy is solved by sparse LU."""
 
 
 class MaxEntObjective(NamedTuple):
@@ -123,6 +126,45 @@ def maxent_log_likelihood(
                       _adjoint_start(mdp, pairs, H))  # fmt: skip
 
 
+def reward_gradient(
+    mdp: TabularMDP,
+    pairs: Pairs,
+    reward: np.ndarray,
+    H: int | None,
+    adjoint_start: np.ndarray,
+    V0=None,
+) -> tuple[float, np.ndarray, PlanningResult]:
+    """Log-likelihood per demonstration and its gradient with respect to the reward table.
+
+    Args:
+        mdp: The MDP.
+        pairs: The demonstrations, flattened.
+        reward: ``(S,)`` or ``(S, A)`` reward.
+        H: Finite horizon or None.
+        adjoint_start: From ``_adjoint_start(mdp, pairs, H)``.
+        V0: Warm start for the soft planner (infinite horizon).
+
+    Returns:
+        ``L`` (without a prior), ``dL / dR`` ``(S, A)`` (sum it over actions for a state
+        reward), and the soft planning result. Any reward model ``R_theta`` then has
+        ``dL / dtheta = sum_{s,a} dL/dR(s, a) dR_theta(s, a) / dtheta``.
+    """
+    soft = soft_value_iteration(mdp, reward, horizon=H, tol=1e-11, V0=V0)
+    log_policy = soft.Q - soft.V[..., None]
+    index = (pairs.states, pairs.actions)
+    if H is not None:
+        index = (pairs.steps, *index)
+    discount = mdp.gamma**pairs.steps
+    value = float(discount @ log_policy[index]) / pairs.n_demos
+    # a sparse LU is exact and fastest for small MDPs; iterate for large ones
+    method = "direct" if mdp.n_states <= DIRECT_SOLVE_STATES else "iterative"
+    visits = occupancy(
+        mdp, soft.policy, horizon=H, initial=adjoint_start, method=method
+    ).state_action
+    np.add.at(visits, (pairs.states, pairs.actions), discount)
+    return value, visits / pairs.n_demos, soft
+
+
 def _objective(
     mdp: TabularMDP,
     pairs: Pairs,
@@ -133,19 +175,11 @@ def _objective(
     V0,
     adjoint_start: np.ndarray,
 ) -> MaxEntObjective:
-    soft = soft_value_iteration(mdp, linear_reward(phi, w), horizon=H, tol=1e-11, V0=V0)
-    log_policy = soft.Q - soft.V[..., None]
-    index = (
-        (pairs.states, pairs.actions) if H is None else (pairs.steps, pairs.states, pairs.actions)
+    value, by_reward, soft = reward_gradient(
+        mdp, pairs, linear_reward(phi, w), H, adjoint_start, V0
     )
-    discount = mdp.gamma**pairs.steps
-    value = float(discount @ log_policy[index]) / pairs.n_demos - 0.5 * l2 * float(w @ w)
-    phi_sa = _action_features(mdp, phi)
-    visits = occupancy(mdp, soft.policy, horizon=H, initial=adjoint_start).state_action
-    model_term = np.tensordot(visits, phi_sa, axes=([0, 1], [0, 1]))
-    demo_term = discount @ phi_sa[pairs.states, pairs.actions]
-    gradient = (demo_term + model_term) / pairs.n_demos - l2 * w
-    return MaxEntObjective(value, gradient, soft)
+    gradient = np.tensordot(by_reward, _action_features(mdp, phi), axes=([0, 1], [0, 1]))
+    return MaxEntObjective(value - 0.5 * l2 * float(w @ w), gradient - l2 * w, soft)
 
 
 class MaxEntIRL(EstimatorMixin):
