@@ -13,6 +13,7 @@ from rewardlearn.algorithms.deep_maxent import DeepMaxEntIRL
 from rewardlearn.algorithms.lp_irl import LPIRL
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
 from rewardlearn.algorithms.mmp import MaxMarginPlanning
+from rewardlearn.algorithms.neural_bc import NeuralBehavioralCloning
 
 __all__ = [
     "LPIRL",
@@ -24,6 +25,7 @@ __all__ = [
     "MaxEntIRL",
     "MaxEntObjective",
     "MaxMarginPlanning",
+    "NeuralBehavioralCloning",
     "boltzmann_log_likelihood",
     "maxent_log_likelihood",
 ]

@@ -1,5 +1,6 @@
 """Trajectories, rollouts, counts along trajectories, and demonstration files."""
 
+from rewardlearn.data.gym_rollouts import gym_rollouts
 from rewardlearn.data.io import (
     SCHEMA_VERSION,
     atomic_write_text,
@@ -23,6 +24,7 @@ __all__ = [
     "check_trajectories",
     "empirical_occupancy",
     "feature_counts",
+    "gym_rollouts",
     "load_trajectories",
     "rollouts",
     "sample_next_states",
