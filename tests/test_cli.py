@@ -31,7 +31,7 @@ def test_demo_prints_a_table_and_writes_plots(tmp_path, capsys):
     assert len(demos) == 20 and all(len(d) == 30 for d in demos)
 
 
-@pytest.mark.parametrize("algo", ["maxent", "birl", "mmp", "apprenticeship", "lp"])
+@pytest.mark.parametrize("algo", ["maxent", "birl", "mmp", "apprenticeship", "lp", "deep-maxent"])
 def test_irl_learns_and_plots(tmp_path, capsys, algo):
     assert main(["irl", "--algo", algo, "--out", str(tmp_path), "--seed", "1"]) == 0
     out = capsys.readouterr().out

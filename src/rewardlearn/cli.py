@@ -129,6 +129,7 @@ def _learners(seed: int) -> dict[str, Callable[[], object]]:
         "mmp": algorithms.MaxMarginPlanning,
         "apprenticeship": lambda: algorithms.Apprenticeship(random_state=seed),
         "lp": algorithms.LPIRL,
+        "deep-maxent": lambda: algorithms.DeepMaxEntIRL(random_state=seed),
     }
 
 
@@ -138,6 +139,7 @@ ALGORITHMS = {
     "mmp": "max margin planning",
     "apprenticeship": "apprenticeship (projection)",
     "lp": "LP IRL",
+    "deep-maxent": "deep MaxEnt IRL",
 }
 
 
