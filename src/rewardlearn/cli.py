@@ -70,7 +70,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if arguments.command == "irl":
             return _irl(arguments)
         return _demo(arguments)
-    except ValueError as error:
+    except (ValueError, ImportError) as error:
         print(f"rewardlearn {arguments.command}: {error}", file=sys.stderr)
         return 2
 
