@@ -14,6 +14,7 @@ from rewardlearn.algorithms.lp_irl import LPIRL
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
 from rewardlearn.algorithms.mmp import MaxMarginPlanning
 from rewardlearn.algorithms.neural_bc import NeuralBehavioralCloning
+from rewardlearn.algorithms.sample_maxent import SampleMaxEntIRL
 
 __all__ = [
     "LPIRL",
@@ -26,6 +27,7 @@ __all__ = [
     "MaxEntObjective",
     "MaxMarginPlanning",
     "NeuralBehavioralCloning",
+    "SampleMaxEntIRL",
     "boltzmann_log_likelihood",
     "maxent_log_likelihood",
 ]

@@ -49,14 +49,28 @@ def maximise(
     if optimiser != "adam":
         raise ValueError(f"optimiser: expected one of {OPTIMISERS}, got {optimiser!r}")
     x = np.array(x0, dtype=np.float64)
-    first, second = np.zeros_like(x), np.zeros_like(x)
-    beta1, beta2, eps = 0.9, 0.999, 1e-8
+    adam = AdamAscent(len(x))
     value = -np.inf
     for step in range(1, max_iter + 1):
         value, gradient = value_and_gradient(x)
         if np.max(np.abs(gradient)) < tol:
             return Maximum(x, float(value), step, True)
-        first = beta1 * first + (1 - beta1) * gradient
-        second = beta2 * second + (1 - beta2) * gradient**2
-        x = x + lr * (first / (1 - beta1**step)) / (np.sqrt(second / (1 - beta2**step)) + eps)
+        x = adam.step(x, gradient, lr)
     return Maximum(x, float(value), max_iter, False)
+
+
+class AdamAscent:
+    """Adam steps uphill on a parameter vector (Kingma & Ba 2015, Algorithm 1)."""
+
+    def __init__(self, size: int, *, beta1: float = 0.9, beta2: float = 0.999) -> None:
+        self.beta1, self.beta2 = beta1, beta2
+        self.first, self.second, self.t = np.zeros(size), np.zeros(size), 0
+
+    def step(self, x: np.ndarray, gradient: np.ndarray, lr: float) -> np.ndarray:
+        """``x`` moved along the bias-corrected, normalised running mean of gradients."""
+        self.t += 1
+        self.first = self.beta1 * self.first + (1 - self.beta1) * gradient
+        self.second = self.beta2 * self.second + (1 - self.beta2) * gradient**2
+        first = self.first / (1 - self.beta1**self.t)
+        second = self.second / (1 - self.beta2**self.t)
+        return x + lr * first / (np.sqrt(second) + 1e-8)

@@ -1,0 +1,58 @@
+import numpy as np
+import pytest
+from scipy.special import logsumexp
+
+import rewardlearn as rl
+from rewardlearn.algorithms import SampleMaxEntIRL
+from rewardlearn.algorithms.sample_maxent import _Batch
+
+
+def test_importance_weights_recover_the_maxent_trajectory_distribution():
+    # deterministic dynamics, gamma = 1: p(tau) ∝ rho_0(s_0) exp(R(tau)) is the law of the
+    # soft-optimal policy started from rho_0 tilted by the partition function exp(V_0(s_0))
+    mdp = rl.envs.feature_gridworld(4, 3, gamma=1.0, horizon=6, rng=0)
+    w = 0.8 * mdp.true_weights
+    uniform = np.full((16, 5), 0.2)
+    samples = rl.data.rollouts(mdp, uniform, 40_000, rng=0)
+    batch = _Batch(samples, lambda s, a: mdp.features[s], 1.0)
+    log_weights = batch.features @ w - batch.log_probability(np.zeros((1, 16, 5)))[0]
+    weights = np.exp(log_weights - logsumexp(log_weights))
+    estimate = weights @ batch.features
+    soft = rl.planning.soft_value_iteration(mdp, mdp.reward(w))
+    tilted = mdp.initial * np.exp(soft.V[0] - soft.V[0].max())
+    exact = rl.planning.feature_expectations(mdp, soft.policy, initial=tilted / tilted.sum())
+    np.testing.assert_allclose(estimate, exact, atol=0.03 * np.abs(exact).max())
+
+
+def test_learns_a_near_optimal_reward_from_samples_alone():
+    scores = []
+    for seed in range(5):
+        mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, rng=seed)
+        reward = mdp.reward(mdp.true_weights)
+        expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
+        demos = rl.data.rollouts(mdp, expert, 20, 30, rng=seed + 100)
+        env = rl.envs.TabularEnv(mdp, horizon=30)  # the learner sees only reset and step
+
+        def features(states, actions, mdp=mdp):
+            return mdp.features[states]
+
+        learner = SampleMaxEntIRL(features, discount=0.95, n_iter=30, random_state=seed)
+        learner.fit(env, demos)
+        policy = rl.planning.value_iteration(mdp, mdp.reward(learner.weights_)).policy
+        scores.append(rl.metrics.nevd(mdp, policy, reward))
+        np.testing.assert_allclose(learner.policy_.sum(axis=1), 1.0)
+    assert np.mean(scores) <= 0.1
+
+
+def test_bad_input():
+    import gymnasium as gym
+
+    mdp = rl.envs.feature_gridworld(3, 2, rng=0)
+    demos = [rl.data.Trajectory([0, 1], [3, 3])]
+    with pytest.raises(ValueError, match="needs Discrete observation and action spaces"):
+        SampleMaxEntIRL(lambda s, a: mdp.features[s]).fit(gym.make("CartPole-v1"), demos)
+    env = rl.envs.TabularEnv(mdp, horizon=5)
+    with pytest.raises(ValueError, match=r"features: expected an array \(T, d\)"):
+        SampleMaxEntIRL(lambda s, a: np.ones(3)).fit(env, demos)
+    with pytest.raises(ValueError, match="at least one trajectory"):
+        SampleMaxEntIRL(lambda s, a: mdp.features[s]).fit(env, [])
