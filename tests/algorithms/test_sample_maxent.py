@@ -41,6 +41,8 @@ def test_learns_a_near_optimal_reward_from_samples_alone():
         policy = rl.planning.value_iteration(mdp, mdp.reward(learner.weights_)).policy
         scores.append(rl.metrics.nevd(mdp, policy, reward))
         np.testing.assert_allclose(learner.policy_.sum(axis=1), 1.0)
+        states = np.arange(64)
+        np.testing.assert_allclose(learner.reward(states, states * 0), mdp.reward(learner.weights_))
     assert np.mean(scores) <= 0.1
 
 

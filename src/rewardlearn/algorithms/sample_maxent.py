@@ -85,7 +85,7 @@ class SampleMaxEntIRL(EstimatorMixin):
         random_state: Seed or ``numpy.random.Generator``.
 
     Attributes:
-        weights_: ``(d,)`` learned reward weights.
+        weights_: ``(d,)`` learned reward weights (the reward is :meth:`reward`).
         policy_: ``(n_obs, n_actions)`` the final sampling policy (an estimate of the
             soft-optimal policy of the learned reward).
         log_likelihood_: ``(n_iter,)`` the estimated log-likelihood after each round.
@@ -161,6 +161,10 @@ class SampleMaxEntIRL(EstimatorMixin):
         self.policy_ = _softmax(logits)
         self.log_likelihood_ = np.array(history)
         return self
+
+    def reward(self, states, actions) -> np.ndarray:
+        """The learned per-step reward ``f(s, a) . w`` for arrays of states and actions."""
+        return np.asarray(self.features(np.asarray(states), np.asarray(actions))) @ self.weights_
 
 
 def _softmax(logits: np.ndarray) -> np.ndarray:
