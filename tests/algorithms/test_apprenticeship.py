@@ -1,22 +1,16 @@
 import numpy as np
 import pytest
+from worlds import expert_world
 
 import rewardlearn as rl
 from rewardlearn.algorithms import Apprenticeship
-
-
-def boltzmann_world(seed):
-    mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, rng=seed)
-    reward = mdp.reward(mdp.true_weights)
-    expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
-    return mdp, reward, rl.data.rollouts(mdp, expert, 20, 30, rng=seed + 100)
 
 
 @pytest.mark.parametrize("method", ["projection", "max_margin"])
 def test_best_feature_matching_reward_is_near_optimal(method):
     scores = []
     for seed in range(5):
-        mdp, reward, demos = boltzmann_world(seed)
+        mdp, reward, demos = expert_world(seed)
         learner = Apprenticeship(method=method, random_state=seed).fit(mdp, demos)
         scores.append(rl.metrics.nevd(mdp, learner.policy_, reward))
         # the closest mixture is at least as close as the best single policy
@@ -30,7 +24,7 @@ def test_best_feature_matching_reward_is_near_optimal(method):
 
 
 def test_projection_margins_never_grow():
-    mdp, _, demos = boltzmann_world(1)
+    mdp, _, demos = expert_world(1)
     learner = Apprenticeship(method="projection", max_iter=40, random_state=0).fit(mdp, demos)
     assert np.all(np.diff(learner.margins_) <= 1e-12)
 
@@ -51,6 +45,6 @@ def test_max_margin_matches_an_optimal_expert_exactly():
 
 
 def test_bad_method():
-    mdp, _, demos = boltzmann_world(0)
+    mdp, _, demos = expert_world(0)
     with pytest.raises(ValueError, match="method: expected one of"):
         Apprenticeship(method="boosting").fit(mdp, demos)

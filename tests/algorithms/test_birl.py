@@ -1,16 +1,10 @@
 import numpy as np
 import pytest
+from worlds import expert_world
 
 import rewardlearn as rl
 from rewardlearn.algorithms import BayesianIRL, boltzmann_log_likelihood
 from rewardlearn.algorithms.birl import action_counts
-
-
-def expert_world(seed, n_demos=20):
-    mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, rng=seed)
-    reward = mdp.reward(mdp.true_weights)
-    expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
-    return mdp, reward, rl.data.rollouts(mdp, expert, n_demos, 30, rng=seed + 100)
 
 
 def test_likelihood_is_the_log_probability_of_the_demonstrated_actions():

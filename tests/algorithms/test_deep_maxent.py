@@ -1,17 +1,11 @@
 import numpy as np
 import pytest
+from worlds import expert_world
 
 import rewardlearn as rl
 from rewardlearn.algorithms import DeepMaxEntIRL
 from rewardlearn.algorithms._base import demonstration_pairs
 from rewardlearn.algorithms.maxent import _adjoint_start, reward_gradient
-
-
-def expert_world(seed):
-    mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, rng=seed)
-    reward = mdp.reward(mdp.true_weights)
-    expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
-    return mdp, reward, rl.data.rollouts(mdp, expert, 20, 30, rng=seed + 100)
 
 
 @pytest.mark.parametrize("horizon", [None, 30])

@@ -1,17 +1,9 @@
 import numpy as np
 import pytest
+from worlds import expert_world
 
 import rewardlearn as rl
 from rewardlearn.algorithms import MaxEntIRL, maxent_log_likelihood
-
-
-def expert_world(seed, *, horizon=None, slip=0.0):
-    """The setting of the IRL literature: an 8x8 colour grid, 20 Boltzmann demos of 30 steps."""
-    mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, slip=slip, rng=seed)
-    reward = mdp.reward(mdp.true_weights)
-    expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
-    demos = rl.data.rollouts(mdp, expert, 20, 30, rng=seed + 100)
-    return mdp, reward, demos
 
 
 def finite_difference(f, w, eps=1e-6):

@@ -1,16 +1,10 @@
 import numpy as np
 import pytest
+from worlds import expert_world
 
 import rewardlearn as rl
 from rewardlearn.algorithms import MaxMarginPlanning
 from rewardlearn.algorithms.mmp import hamming_loss
-
-
-def boltzmann_world(seed):
-    mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, rng=seed)
-    reward = mdp.reward(mdp.true_weights)
-    expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
-    return mdp, reward, rl.data.rollouts(mdp, expert, 20, 30, rng=seed + 100)
 
 
 def test_hamming_loss():
@@ -24,7 +18,7 @@ def test_hamming_loss():
 def test_learned_reward_is_near_optimal():
     scores = []
     for seed in range(5):
-        mdp, reward, demos = boltzmann_world(seed)
+        mdp, reward, demos = expert_world(seed)
         mmp = MaxMarginPlanning().fit(mdp, demos)
         scores.append(rl.metrics.nevd(mdp, mmp.policy_, reward))
         # the subgradient method settles: late iterates are as good as the best
@@ -49,6 +43,6 @@ def test_margin_separates_an_optimal_expert():
 
 
 def test_bad_input():
-    mdp, _, demos = boltzmann_world(0)
+    mdp, _, demos = expert_world(0)
     with pytest.raises(ValueError, match="C: expected a positive number"):
         MaxMarginPlanning(C=0).fit(mdp, demos)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import inspect
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -28,6 +29,16 @@ class Pairs(NamedTuple):
     states: np.ndarray
     actions: np.ndarray
     n_demos: int
+
+    def start_distribution(self, n_states: int) -> np.ndarray:
+        """Empirical distribution ``(S,)`` of the demonstrations' first states."""
+        starts = np.bincount(self.states[self.steps == 0], minlength=n_states)
+        return starts / starts.sum()
+
+    @property
+    def horizon(self) -> int:
+        """Length of the longest demonstration."""
+        return int(self.steps.max()) + 1
 
 
 def demonstration_pairs(mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> Pairs:
@@ -56,6 +67,14 @@ def linear_reward(features: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """``features @ weights`` for ``(S, d)`` / ``(S, A, d)`` features, with the batch first."""
     reward = features @ np.asarray(weights).T
     return np.moveaxis(reward, -1, 0) if np.ndim(weights) == 2 else reward
+
+
+def optional_import(module: str, needed_by: str, install: str):
+    """Import an optional dependency, or say which extra brings it."""
+    try:
+        return importlib.import_module(module)
+    except ImportError as error:  # pragma: no cover - depends on the environment
+        raise ImportError(f"{needed_by} needs {module}: {install}") from error
 
 
 def check_positive(value, name: str) -> float:

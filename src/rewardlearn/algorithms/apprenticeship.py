@@ -24,7 +24,12 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.optimize
 
-from rewardlearn.algorithms._base import EstimatorMixin, demonstration_pairs, linear_reward
+from rewardlearn.algorithms._base import (
+    EstimatorMixin,
+    demonstration_pairs,
+    linear_reward,
+    optional_import,
+)
 from rewardlearn.data.trajectory import Trajectory, feature_counts
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import feature_expectations, value_iteration
@@ -35,13 +40,9 @@ METHODS = ("projection", "max_margin")
 
 
 def _cvxpy():
-    try:
-        import cvxpy
-    except ImportError as error:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "Apprenticeship(method='max_margin') needs cvxpy: pip install 'rewardlearn[irl]'"
-        ) from error
-    return cvxpy
+    return optional_import(
+        "cvxpy", "Apprenticeship(method='max_margin')", "pip install 'rewardlearn[irl]'"
+    )
 
 
 def closest_mixture(points: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -113,9 +114,7 @@ class Apprenticeship(EstimatorMixin):
         if self.method not in METHODS:
             raise ValueError(f"method: expected one of {METHODS}, got {self.method!r}")
         pairs = demonstration_pairs(mdp, demonstrations)
-        horizon = int(pairs.steps.max()) + 1
-        starts = np.bincount(pairs.states[pairs.steps == 0], minlength=mdp.n_states)
-        starts = starts / starts.sum()
+        horizon, starts = pairs.horizon, pairs.start_distribution(mdp.n_states)
         expert = feature_counts(mdp, demonstrations)
 
         def solve(w):  # the policy maximising w . mu over the demonstrations' horizon

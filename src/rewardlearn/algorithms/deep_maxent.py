@@ -16,7 +16,12 @@ from collections.abc import Sequence
 import numpy as np
 
 from rewardlearn._validation import check_positive_int
-from rewardlearn.algorithms._base import EstimatorMixin, check_positive, demonstration_pairs
+from rewardlearn.algorithms._base import (
+    EstimatorMixin,
+    check_positive,
+    demonstration_pairs,
+    optional_import,
+)
 from rewardlearn.algorithms.maxent import _adjoint_start, _check_horizon, reward_gradient
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
@@ -27,13 +32,7 @@ __all__ = ["DeepMaxEntIRL", "mlp"]
 
 
 def _torch():
-    try:
-        import torch
-    except ImportError as error:  # pragma: no cover - depends on the environment
-        raise ImportError(
-            "DeepMaxEntIRL needs PyTorch: pip install torch==2.13.0 (or 'rewardlearn[deep]')"
-        ) from error
-    return torch
+    return optional_import("torch", "this model", "pip install torch==2.13.0 ('rewardlearn[deep]')")
 
 
 def mlp(n_inputs: int, hidden: Sequence[int], n_outputs: int = 1, *, seed: int | None = None):

@@ -71,9 +71,7 @@ class MaxMarginPlanning(EstimatorMixin):
         """Minimise the max-margin objective by subgradient descent; returns self."""
         C, lr = check_positive(self.C, "C"), check_positive(self.lr, "lr")
         pairs = demonstration_pairs(mdp, demonstrations)
-        horizon = int(pairs.steps.max()) + 1
-        starts = np.bincount(pairs.states[pairs.steps == 0], minlength=mdp.n_states)
-        starts = starts / starts.sum()
+        horizon, starts = pairs.horizon, pairs.start_distribution(mdp.n_states)
         phi = _action_features(mdp, mdp.features)  # (S, A, d)
         expert_features = np.tensordot(
             empirical_occupancy(mdp, demonstrations)[1], phi, axes=([0, 1], [0, 1])
