@@ -48,3 +48,10 @@ def test_bad_method():
     mdp, _, demos = expert_world(0)
     with pytest.raises(ValueError, match="method: expected one of"):
         Apprenticeship(method="boosting").fit(mdp, demos)
+
+
+def test_projection_stops_when_it_stalls():
+    mdp = rl.envs.random_mdp(6, 1, 3, branching=2, rng=0)  # one action: one policy only
+    demos = rl.data.rollouts(mdp, np.ones((6, 1)), 5, 8, rng=0)
+    learner = Apprenticeship(max_iter=5).fit(mdp, demos)
+    assert len(learner.policies_) < 5 and np.all(np.isfinite(learner.weights_))

@@ -102,3 +102,11 @@ def test_bad_input():
         BayesianIRL().fit(mdp.replace(horizon=30), demos)
     with pytest.raises(ValueError, match="action index outside"):
         BayesianIRL().fit(mdp, [rl.data.Trajectory([0], [9])])
+
+
+def test_as_many_chains_as_states_and_actions():
+    # a batch (n, S) with n = S = A must not be read as one state-action reward
+    mdp = rl.envs.random_mdp(3, 3, 2, branching=2, rng=0)
+    birl = BayesianIRL(n_chains=3, n_samples=30, burn_in=10, random_state=0)
+    birl.fit(mdp, [rl.data.Trajectory([0, 1, 2], [0, 1, 2])])
+    assert birl.samples_.shape == (30, 2)

@@ -11,7 +11,7 @@ def test_margins_certify_the_optimal_policy():
     reward = mdp.reward(mdp.true_weights)
     optimal = rl.planning.value_iteration(mdp, reward, tol=1e-12)
     actions = optimal.policy.argmax(axis=1)
-    g = optimality_margins(mdp, actions)
+    g = optimality_margins(mdp, np.eye(5)[actions])
     # gamma g_{s,a} . R = Q(s, pi(s)) - Q(s, a) for the optimal policy (Ng & Russell, Thm 3)
     advantage = optimal.Q[np.arange(36), actions][:, None] - optimal.Q
     np.testing.assert_allclose(mdp.gamma * g @ reward, advantage, atol=1e-9)
@@ -53,3 +53,9 @@ def test_bad_input():
         LPIRL(constraints="loose").fit(mdp, demos)
     with pytest.raises(ValueError, match="at least one trajectory"):
         LPIRL().fit(mdp, [])
+
+
+def test_one_action_is_a_clear_error():
+    mdp = rl.envs.random_mdp(6, 1, 3, branching=2, rng=0)
+    with pytest.raises(ValueError, match="needs at least two"):
+        LPIRL().fit(mdp, [rl.data.Trajectory([0, 1], [0, 0])])

@@ -58,3 +58,15 @@ def test_bad_input():
         SampleMaxEntIRL(lambda s, a: np.ones(3)).fit(env, demos)
     with pytest.raises(ValueError, match="at least one trajectory"):
         SampleMaxEntIRL(lambda s, a: mdp.features[s]).fit(env, [])
+
+
+def test_myopic_discount_and_argument_checks():
+    mdp = rl.envs.feature_gridworld(3, 3, gamma=0.95, rng=0)
+    env = rl.envs.TabularEnv(mdp, horizon=6)
+    demos = rl.data.rollouts(mdp, np.full((9, 5), 0.2), 5, 6, rng=1)
+    learner = SampleMaxEntIRL(lambda s, a: mdp.features[s], discount=0.0, n_iter=3).fit(env, demos)
+    assert np.all(np.isfinite(learner.weights_)) and np.all(np.isfinite(learner.policy_))
+    with pytest.raises(ValueError, match=r"discount: expected a value in \[0, 1\]"):
+        SampleMaxEntIRL(lambda s, a: mdp.features[s], discount=1.5).fit(env, demos)
+    with pytest.raises(ValueError, match="horizon: expected a positive integer"):
+        SampleMaxEntIRL(lambda s, a: mdp.features[s], horizon=0).fit(env, demos)

@@ -53,3 +53,13 @@ def test_one_demonstration_is_not_enough_and_twenty_are(seed):
             map_policy = rl.planning.value_iteration(mdp, mdp.reward(birl.map_weights_)).policy
             assert rl.metrics.nevd(mdp, map_policy, reward) < 0.05
     assert verdicts == [False, True]
+
+
+def test_finite_horizon_mdps_use_first_step_values():
+    mdp = rl.envs.random_mdp(8, 3, 3, gamma=0.9, horizon=6, rng=0)
+    samples = np.random.default_rng(0).normal(size=(20, 3))
+    result = demonstration_sufficiency(mdp, samples, mdp.true_weights)
+    assert result.losses.shape == (20,) and result.state_var.shape == (8,)
+    assert np.all(result.losses >= 0)
+    with pytest.raises(ValueError, match="at least one sample"):
+        var_order_statistic(0, 0.95, 0.05)

@@ -54,7 +54,7 @@ def maximise(
     for step in range(1, max_iter + 1):
         value, gradient = value_and_gradient(x)
         if np.max(np.abs(gradient)) < tol:
-            return Maximum(x, float(value), step, True)
+            return Maximum(x, float(value), step - 1, True)
         x = adam.step(x, gradient, lr)
     return Maximum(x, float(value), max_iter, False)
 

@@ -142,6 +142,8 @@ class Apprenticeship(EstimatorMixin):
             points.append(mu)
             if self.method == "projection":
                 step = mu - projected
+                if step @ step <= 1e-24:  # the new policy adds nothing: the iteration has stalled
+                    break
                 projected = projected + (step @ (expert - projected)) / (step @ step) * step
 
         points = np.array(points)

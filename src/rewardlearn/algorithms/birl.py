@@ -28,6 +28,7 @@ from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.inference import mh
 from rewardlearn.planning import value_iteration
+from rewardlearn.planning._arrays import unambiguous_batch
 
 __all__ = ["BayesianIRL", "boltzmann_log_likelihood"]
 
@@ -141,7 +142,8 @@ class BayesianIRL(EstimatorMixin):
         def log_density(W, values):
             inside = np.all(np.abs(W) <= self.bound, axis=1) if self.proposal != "sphere" else None
             warm = values if self.warm_start else None
-            result = value_iteration(mdp, linear_reward(phi, W), tol=self.tol, V0=warm)
+            rewards = unambiguous_batch(mdp, linear_reward(phi, W))
+            result = value_iteration(mdp, rewards, tol=self.tol, V0=warm)
             log_likelihood = boltzmann_log_likelihood(result.Q, counts, self.beta)
             if inside is not None:
                 log_likelihood = np.where(inside, log_likelihood, -np.inf)

@@ -14,7 +14,8 @@ action largest, with an l1 penalty for simplicity (Section 3.2, Eq. 4):
 ``"soft"`` drops them and penalises violations with p(x) = min(x, 2x), as in Section 4,
 which suits a policy estimated from noisy demonstrations (no reward may make it exactly
 optimal). The expert policy is the most frequent demonstrated action in each visited state;
-only visited states enter the objective and the constraints. Solved with scipy's HiGHS.
+only visited states enter the objective and the constraints, and elsewhere the expert is
+taken to act uniformly at random. Solved with scipy's HiGHS.
 """
 
 from __future__ import annotations
@@ -36,17 +37,21 @@ __all__ = ["LPIRL", "optimality_margins"]
 CONSTRAINTS = ("soft", "hard")
 
 
-def optimality_margins(mdp: TabularMDP, actions: np.ndarray) -> np.ndarray:
-    """``g_{s,a}`` for a deterministic policy: ``(S, A, S)`` with zeros where ``a = pi(s)``.
+def optimality_margins(mdp: TabularMDP, policy: np.ndarray) -> np.ndarray:
+    """``g_{s,a} = (P_pi(s) - P_a(s)) (I - gamma P_pi)^{-1}``, ``(S, A, S)``.
 
-    ``gamma g_{s,a} . R = Q^pi(s, pi(s)) - Q^pi(s, a)`` for a state reward R: how much
-    better following pi is than deviating to a once at s.
+    For a state reward R, ``gamma g_{s,a} . R = Q^pi(s, pi(s)) - Q^pi(s, a)`` in every state
+    where pi is deterministic: how much better following pi is than deviating to a once.
     Uses a dense ``(S, S)`` solve, so it suits MDPs of up to a few thousand states.
+
+    Args:
+        mdp: The MDP.
+        policy: ``(S, A)`` action probabilities (one-hot where the action is known).
     """
     S = mdp.n_states
     dense = mdp.dense_transitions()
     dense[mdp.terminal] = 0.0
-    P_pi = dense[np.arange(S), actions]  # (S, S)
+    P_pi = np.einsum("sa,sap->sp", policy, dense)
     inverse = np.linalg.inv(np.eye(S) - mdp.gamma * P_pi)
     return np.einsum("sap,pq->saq", P_pi[:, None, :] - dense, inverse)
 
@@ -92,12 +97,17 @@ class LPIRL(EstimatorMixin):
         phi = reward_features(mdp, self.reward)
         if phi.ndim != 2:
             raise ValueError("reward: LP IRL needs state features (S, d)")
+        if mdp.n_actions < 2:
+            raise ValueError("mdp: LP IRL compares actions, so it needs at least two")
         counts = action_counts(mdp, demonstrations)
-        visited = np.flatnonzero(counts.sum(axis=1) > 0)
+        seen = counts.sum(axis=1) > 0
+        visited = np.flatnonzero(seen)
         actions = counts.argmax(axis=1)
-        self.expert_actions_ = np.where(counts.sum(axis=1) > 0, actions, -1)
+        self.expert_actions_ = np.where(seen, actions, -1)
+        # the expert's action where it was seen; unknown states act uniformly at random
+        policy = np.where(seen[:, None], np.eye(mdp.n_actions)[actions], 1.0 / mdp.n_actions)
 
-        margins = optimality_margins(mdp, actions) @ phi  # (S, A, d)
+        margins = optimality_margins(mdp, policy) @ phi  # (S, A, d)
         others = np.ones((mdp.n_states, mdp.n_actions), dtype=bool)
         others[np.arange(mdp.n_states), actions] = False
         s_index, a_index = np.nonzero(others[visited])

@@ -127,8 +127,14 @@ class SampleMaxEntIRL(EstimatorMixin):
         n_iter = check_positive_int(self.n_iter, "n_iter")
         n_samples = check_positive_int(self.n_samples, "n_samples")
         lr, policy_lr = check_positive(self.lr, "lr"), check_positive(self.policy_lr, "policy_lr")
+        if not 0.0 <= self.discount <= 1.0:
+            raise ValueError(f"discount: expected a value in [0, 1], got {self.discount}")
         rng = as_rng(self.random_state)
-        horizon = self.horizon or max(len(d) for d in demonstrations)
+        horizon = (
+            max(len(d) for d in demonstrations)
+            if self.horizon is None
+            else check_positive_int(self.horizon, "horizon")
+        )
         demos = _Batch(demonstrations, self.features, self.discount)
         expert_features = demos.features.mean(axis=0)
 
@@ -192,12 +198,12 @@ def _policy_gradient(
     (the soft return), minus a per-step baseline (its mean over the batch at that step).
     """
     soft_reward = batch.step_features @ w - np.log(policy[batch.states, batch.actions])
-    discounted = batch.weights * soft_reward
-    # reward-to-go: suffix sums within each trajectory, divided back by step t's discount
-    suffix = np.cumsum(discounted[::-1])[::-1]
-    ends = np.flatnonzero(np.r_[batch.owner[1:] != batch.owner[:-1], True])
-    after_end = np.r_[suffix, 0.0][ends + 1]  # what follows each trajectory
-    to_go = (suffix - after_end[batch.owner]) / batch.weights
+    # reward-to-go g_t = r_t + discount g_{t+1}, backwards in time for all trajectories at once
+    table = np.zeros((batch.n, batch.steps.max() + 2))
+    table[batch.owner, batch.steps] = soft_reward
+    for t in range(table.shape[1] - 2, -1, -1):
+        table[:, t] += discount * table[:, t + 1]
+    to_go = table[batch.owner, batch.steps]
     baseline = np.bincount(batch.steps, weights=to_go) / np.bincount(batch.steps)
     advantage = batch.weights * (to_go - baseline[batch.steps])
     gradient = np.zeros_like(policy)

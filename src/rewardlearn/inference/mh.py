@@ -26,7 +26,7 @@ __all__ = [
 
 LogDensity = Callable[[np.ndarray, Any], tuple[np.ndarray, Any]]
 """``log_density(positions (n, d), aux) -> (log densities (n,), aux for those positions)``.
-``aux`` is None or per-chain data with the chains on the first axis."""
+``aux`` is None, an array with the chains on the first axis, or a tuple of such arrays."""
 
 Proposal = Callable[[np.random.Generator, np.ndarray, np.ndarray], np.ndarray]
 """``proposal(rng, positions (n, d), step_sizes (n,)) -> proposed positions (n, d)``; it must
@@ -66,7 +66,7 @@ def init(position, log_density: LogDensity, *, step_size: float = 0.1) -> MHStat
 
 
 def _select(mask: np.ndarray, new, old):
-    """Per-chain choice between two pytrees of arrays (chains on the first axis)."""
+    """Per-chain choice between two arrays, or tuples of arrays, with chains first."""
     if new is None:
         return None
     if isinstance(new, tuple):

@@ -41,6 +41,17 @@ def reward_to_internal(mdp: TabularMDP, reward) -> tuple[np.ndarray, bool]:
     )
 
 
+def unambiguous_batch(mdp: TabularMDP, rewards: np.ndarray) -> np.ndarray:
+    """A batch of state rewards ``(n, S)`` that the planners cannot mistake for ``(S, A)``.
+
+    The planners read a 2-D ``(S, A)`` array as one state-action reward; when a batch has
+    ``n = S`` and ``S = A`` it is repeated over actions as ``(n, S, A)`` instead.
+    """
+    if rewards.ndim == 2 and rewards.shape == (mdp.n_states, mdp.n_actions):
+        return np.broadcast_to(rewards[:, :, None], (*rewards.shape, mdp.n_actions))
+    return rewards
+
+
 def values_to_internal(mdp: TabularMDP, V0, n: int) -> np.ndarray:
     """Bring a warm-start value ``(S,)`` or ``(n, S)`` into the ``(S, n)`` layout."""
     V = as_float_array(V0, "V0", ndim=(1, 2))

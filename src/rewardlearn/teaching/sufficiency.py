@@ -21,6 +21,7 @@ from scipy.special import ndtri
 from rewardlearn._validation import as_float_array
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import policy_evaluation, value_iteration
+from rewardlearn.planning._arrays import unambiguous_batch
 
 __all__ = [
     "SufficiencyResult",
@@ -46,6 +47,8 @@ def var_order_statistic(n: int, alpha: float, delta: float) -> int:
     ``k = ceil(n alpha + z_{1-delta} sqrt(n alpha (1 - alpha)) - 0.5)``, clipped to [1, n]
     (the normal approximation to the binomial, with a continuity correction).
     """
+    if n < 1:
+        raise ValueError(f"losses: expected at least one sample, got {n}")
     alpha, delta = _check_level(alpha, "alpha"), _check_level(delta, "delta")
     z = ndtri(1.0 - delta)
     k = int(np.ceil(n * alpha + z * np.sqrt(n * alpha * (1.0 - alpha)) - 0.5))
@@ -60,14 +63,18 @@ def value_at_risk(losses, alpha: float = 0.95, delta: float = 0.05, *, axis: int
 
 
 def _values(mdp: TabularMDP, samples, policy) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Optimal, judged-policy and uniform-policy values ``(n, S)`` under each sample."""
-    rewards = mdp.reward(as_float_array(samples, "samples", ndim=2))
+    """Optimal, judged-policy and uniform-policy values ``(n, S)`` under each sample.
+
+    With a finite horizon these are the values at the first step.
+    """
+    rewards = unambiguous_batch(mdp, mdp.reward(as_float_array(samples, "samples", ndim=2)))
     uniform = np.full((mdp.n_states, mdp.n_actions), 1 / mdp.n_actions)
-    return (
+    values = (
         value_iteration(mdp, rewards, tol=1e-10).V,
         policy_evaluation(mdp, policy, rewards),
         policy_evaluation(mdp, uniform, rewards),
     )
+    return tuple(v[:, 0] for v in values) if mdp.horizon is not None else values
 
 
 def _normalised_loss(best: np.ndarray, judged: np.ndarray, uniform: np.ndarray) -> np.ndarray:
