@@ -4,8 +4,8 @@ from worlds import expert_world
 
 import rewardlearn as rl
 from rewardlearn.algorithms import DeepMaxEntIRL
-from rewardlearn.algorithms._base import demonstration_pairs
 from rewardlearn.algorithms.maxent import _adjoint_start, reward_gradient
+from rewardlearn.data.trajectory import demonstration_pairs
 
 
 @pytest.mark.parametrize("horizon", [None, 30])

@@ -4,54 +4,12 @@ from __future__ import annotations
 
 import importlib
 import inspect
-from collections.abc import Sequence
-from typing import NamedTuple
 
 import numpy as np
 
-from rewardlearn.data.trajectory import Trajectory, check_trajectories
 from rewardlearn.envs.mdp import TabularMDP
 
 REWARD_KINDS = ("linear", "tabular")
-
-
-class Pairs(NamedTuple):
-    """All (step, state, action) triples of a set of demonstrations, concatenated.
-
-    Attributes:
-        steps: ``(N,)`` time step of each pair within its demonstration.
-        states: ``(N,)`` state indices.
-        actions: ``(N,)`` action indices.
-        n_demos: How many demonstrations they came from.
-    """
-
-    steps: np.ndarray
-    states: np.ndarray
-    actions: np.ndarray
-    n_demos: int
-
-    def start_distribution(self, n_states: int) -> np.ndarray:
-        """Empirical distribution ``(S,)`` of the demonstrations' first states."""
-        starts = np.bincount(self.states[self.steps == 0], minlength=n_states)
-        return starts / starts.sum()
-
-    @property
-    def horizon(self) -> int:
-        """Length of the longest demonstration."""
-        return int(self.steps.max()) + 1
-
-
-def demonstration_pairs(mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> Pairs:
-    """Validate tabular demonstrations and flatten them into (step, state, action) arrays."""
-    demonstrations = list(demonstrations)
-    check_trajectories(mdp, demonstrations)
-    lengths = np.array([len(d) for d in demonstrations])
-    if not lengths.any():
-        raise ValueError("demonstrations: every demonstration is empty")
-    steps = np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths, lengths)
-    states = np.concatenate([d.states for d in demonstrations]).astype(np.int64)
-    actions = np.concatenate([d.actions for d in demonstrations]).astype(np.int64)
-    return Pairs(steps, states, actions, len(demonstrations))
 
 
 def reward_features(mdp: TabularMDP, kind: str) -> np.ndarray:

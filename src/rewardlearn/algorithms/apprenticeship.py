@@ -26,11 +26,10 @@ import scipy.optimize
 
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
-    demonstration_pairs,
     linear_reward,
     optional_import,
 )
-from rewardlearn.data.trajectory import Trajectory, feature_counts
+from rewardlearn.data.trajectory import Trajectory, demonstration_pairs, feature_counts
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import feature_expectations, value_iteration
 

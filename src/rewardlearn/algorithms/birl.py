@@ -20,11 +20,10 @@ from rewardlearn._validation import as_rng, check_positive_int
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     check_positive,
-    demonstration_pairs,
     linear_reward,
     reward_features,
 )
-from rewardlearn.data.trajectory import Trajectory
+from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.inference import mh
 from rewardlearn.planning import value_iteration

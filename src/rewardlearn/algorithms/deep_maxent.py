@@ -19,11 +19,10 @@ from rewardlearn._validation import check_positive_int
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     check_positive,
-    demonstration_pairs,
     optional_import,
 )
 from rewardlearn.algorithms.maxent import _adjoint_start, _check_horizon, reward_gradient
-from rewardlearn.data.trajectory import Trajectory
+from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import value_iteration
 from rewardlearn.planning._arrays import resolve_horizon

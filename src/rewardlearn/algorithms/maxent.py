@@ -23,13 +23,11 @@ import scipy.sparse as sp
 
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
-    Pairs,
-    demonstration_pairs,
     linear_reward,
     reward_features,
 )
 from rewardlearn.algorithms._optimise import maximise
-from rewardlearn.data.trajectory import Trajectory
+from rewardlearn.data.trajectory import Pairs, Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import occupancy, soft_value_iteration, value_iteration
 from rewardlearn.planning._arrays import resolve_horizon

@@ -23,13 +23,12 @@ import numpy as np
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     check_positive,
-    demonstration_pairs,
     linear_reward,
 )
 from rewardlearn.algorithms.bc import smoothed_policy
 from rewardlearn.algorithms.birl import action_counts
 from rewardlearn.algorithms.maxent import _action_features
-from rewardlearn.data.trajectory import Trajectory, empirical_occupancy
+from rewardlearn.data.trajectory import Trajectory, demonstration_pairs, empirical_occupancy
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import occupancy, value_iteration
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import scipy.sparse as sp
@@ -13,8 +14,10 @@ from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import reward_table
 
 __all__ = [
+    "Pairs",
     "Trajectory",
     "check_trajectories",
+    "demonstration_pairs",
     "empirical_occupancy",
     "feature_counts",
     "trajectory_features",
@@ -86,6 +89,45 @@ def check_trajectories(mdp: TabularMDP, trajectories: Sequence[Trajectory]) -> N
             raise ValueError(f"trajectories[{i}]: state index outside [0, {mdp.n_states})")
         if len(traj) and (traj.actions.min() < 0 or traj.actions.max() >= mdp.n_actions):
             raise ValueError(f"trajectories[{i}]: action index outside [0, {mdp.n_actions})")
+
+
+class Pairs(NamedTuple):
+    """All (step, state, action) triples of a set of demonstrations, concatenated.
+
+    Attributes:
+        steps: ``(N,)`` time step of each pair within its demonstration.
+        states: ``(N,)`` state indices.
+        actions: ``(N,)`` action indices.
+        n_demos: How many demonstrations they came from.
+    """
+
+    steps: np.ndarray
+    states: np.ndarray
+    actions: np.ndarray
+    n_demos: int
+
+    def start_distribution(self, n_states: int) -> np.ndarray:
+        """Empirical distribution ``(S,)`` of the demonstrations' first states."""
+        starts = np.bincount(self.states[self.steps == 0], minlength=n_states)
+        return starts / starts.sum()
+
+    @property
+    def horizon(self) -> int:
+        """Length of the longest demonstration."""
+        return int(self.steps.max()) + 1
+
+
+def demonstration_pairs(mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> Pairs:
+    """Validate tabular demonstrations and flatten them into (step, state, action) arrays."""
+    demonstrations = list(demonstrations)
+    check_trajectories(mdp, demonstrations)
+    lengths = np.array([len(d) for d in demonstrations])
+    if not lengths.any():
+        raise ValueError("demonstrations: every demonstration is empty")
+    steps = np.arange(lengths.sum()) - np.repeat(np.cumsum(lengths) - lengths, lengths)
+    states = np.concatenate([d.states for d in demonstrations]).astype(np.int64)
+    actions = np.concatenate([d.actions for d in demonstrations]).astype(np.int64)
+    return Pairs(steps, states, actions, len(demonstrations))
 
 
 def _visit_matrix(

@@ -1,0 +1,61 @@
+"""The reward-rational choice model every kind of feedback shares (Jeon, Milli & Dragan 2020).
+
+A person offered a choice set C picks c with probability
+
+    P(c | w) = exp(beta r_w(c)) / sum_{c' in C} exp(beta r_w(c')),
+
+where each option is grounded to trajectories and ``r_w(c) = w . Phi(c)`` is linear in its
+feature counts. A feedback type is then a choice set and a grounding; this module holds the
+base class and the numerically careful pieces they share.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import numpy as np
+from scipy.special import log_softmax
+
+from rewardlearn._validation import as_float_array
+
+__all__ = ["Feedback", "as_weights", "log_softmax_choice"]
+
+
+def as_weights(W, n_features: int) -> tuple[np.ndarray, bool]:
+    """``W`` as a ``(n, d)`` batch, and whether a single ``(d,)`` vector was given."""
+    weights = as_float_array(W, "W", ndim=(1, 2))
+    if weights.shape[-1] != n_features:
+        raise ValueError(
+            f"W: expected {n_features} weights per row (the feedback's features), got shape "
+            f"{weights.shape}"
+        )
+    return np.atleast_2d(weights), weights.ndim == 1
+
+
+def log_softmax_choice(utilities: np.ndarray, chosen: np.ndarray) -> np.ndarray:
+    """``log softmax(utilities)[chosen]`` over the last axis: ``(n, m, K), (m,) -> (n, m)``."""
+    log_probabilities = log_softmax(utilities, axis=-1)
+    return np.take_along_axis(log_probabilities, chosen[None, :, None], axis=-1)[..., 0]
+
+
+class Feedback(ABC):
+    """One or more answers of one kind, with a likelihood vectorised over weight samples.
+
+    Subclasses define :meth:`choice_log_probabilities` over their choice set (used to check
+    that probabilities sum to one and by simulated teachers to answer) and
+    :meth:`log_likelihood`, the log-probability of the answers actually given.
+    """
+
+    n_features: int
+    beta: float
+
+    @abstractmethod
+    def choice_log_probabilities(self, W) -> np.ndarray:
+        """``(n, m, C)`` log-probability of each option in the choice set of each answer."""
+
+    @abstractmethod
+    def log_likelihood(self, W) -> np.ndarray:
+        """Summed log-probability of the given answers, ``(n,)`` (a float for ``(d,)`` W)."""
+
+    def __len__(self) -> int:
+        return int(self.n_answers)
