@@ -3,8 +3,9 @@ import pytest
 from worlds import expert_world
 
 import rewardlearn as rl
-from rewardlearn.algorithms import BayesianIRL, boltzmann_log_likelihood
-from rewardlearn.algorithms.birl import action_counts
+from rewardlearn.algorithms import BayesianIRL
+from rewardlearn.feedback import boltzmann_log_likelihood
+from rewardlearn.feedback.demonstrations import action_counts
 
 
 def test_likelihood_is_the_log_probability_of_the_demonstrated_actions():

@@ -7,7 +7,7 @@ returning ``self``, and learned attributes with a trailing underscore (``reward_
 
 from rewardlearn.algorithms.apprenticeship import Apprenticeship
 from rewardlearn.algorithms.bc import BehavioralCloning
-from rewardlearn.algorithms.birl import BayesianIRL, boltzmann_log_likelihood
+from rewardlearn.algorithms.birl import BayesianIRL
 from rewardlearn.algorithms.dagger import DAgger
 from rewardlearn.algorithms.deep_maxent import DeepMaxEntIRL
 from rewardlearn.algorithms.lp_irl import LPIRL
@@ -28,6 +28,5 @@ __all__ = [
     "MaxMarginPlanning",
     "NeuralBehavioralCloning",
     "SampleMaxEntIRL",
-    "boltzmann_log_likelihood",
     "maxent_log_likelihood",
 ]

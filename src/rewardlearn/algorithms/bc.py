@@ -12,9 +12,9 @@ from collections.abc import Sequence
 import numpy as np
 
 from rewardlearn.algorithms._base import EstimatorMixin
-from rewardlearn.algorithms.birl import action_counts
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback.demonstrations import action_counts
 
 __all__ = ["BehavioralCloning", "smoothed_policy"]
 

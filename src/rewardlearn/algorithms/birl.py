@@ -14,7 +14,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.special import logsumexp
 
 from rewardlearn._validation import as_rng, check_positive_int
 from rewardlearn.algorithms._base import (
@@ -23,8 +22,9 @@ from rewardlearn.algorithms._base import (
     linear_reward,
     reward_features,
 )
-from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
+from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback.demonstrations import action_counts, boltzmann_log_likelihood
 from rewardlearn.inference import mh
 from rewardlearn.planning import value_iteration
 from rewardlearn.planning._arrays import unambiguous_batch
@@ -32,24 +32,6 @@ from rewardlearn.planning._arrays import unambiguous_batch
 __all__ = ["BayesianIRL", "boltzmann_log_likelihood"]
 
 PROPOSALS = ("sphere", "policy_walk")
-
-
-def action_counts(mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> np.ndarray:
-    """How often each action was demonstrated in each state, ``(S, A)``."""
-    pairs = demonstration_pairs(mdp, demonstrations)
-    flat = np.bincount(
-        pairs.states * mdp.n_actions + pairs.actions, minlength=mdp.n_states * mdp.n_actions
-    )
-    return flat.reshape(mdp.n_states, mdp.n_actions).astype(np.float64)
-
-
-def boltzmann_log_likelihood(Q: np.ndarray, counts: np.ndarray, beta: float) -> np.ndarray:
-    """``sum_{s,a} counts(s, a) log softmax(beta Q(s, .))(a)`` for a batch ``Q`` (n, S, A)."""
-    visited = counts.sum(axis=1) > 0
-    scaled = beta * Q[:, visited, :]
-    log_normaliser = logsumexp(scaled, axis=2)  # (n, S_visited)
-    c = counts[visited]
-    return np.einsum("nsa,sa->n", scaled, c) - log_normaliser @ c.sum(axis=1)
 
 
 class BayesianIRL(EstimatorMixin):

@@ -15,10 +15,10 @@ import numpy as np
 from rewardlearn._validation import as_rng, check_positive_int
 from rewardlearn.algorithms._base import EstimatorMixin
 from rewardlearn.algorithms.bc import smoothed_policy
-from rewardlearn.algorithms.birl import action_counts
 from rewardlearn.data.rollouts import rollouts
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback.demonstrations import action_counts
 from rewardlearn.planning._arrays import resolve_horizon
 
 __all__ = ["DAgger"]

@@ -27,9 +27,9 @@ import scipy.optimize
 import scipy.sparse as sp
 
 from rewardlearn.algorithms._base import EstimatorMixin, linear_reward, reward_features
-from rewardlearn.algorithms.birl import action_counts
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback.demonstrations import action_counts
 from rewardlearn.planning import value_iteration
 
 __all__ = ["LPIRL", "optimality_margins"]

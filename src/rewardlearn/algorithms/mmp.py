@@ -26,10 +26,10 @@ from rewardlearn.algorithms._base import (
     linear_reward,
 )
 from rewardlearn.algorithms.bc import smoothed_policy
-from rewardlearn.algorithms.birl import action_counts
 from rewardlearn.algorithms.maxent import _action_features
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs, empirical_occupancy
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback.demonstrations import action_counts
 from rewardlearn.planning import occupancy, value_iteration
 
 __all__ = ["MaxMarginPlanning", "hamming_loss"]

@@ -1,0 +1,28 @@
+"""Every kind of human feedback as a reward-rational choice (Jeon, Milli & Dragan 2020).
+
+Each type holds its answers and gives ``log_likelihood(W) -> (n,)`` for a batch of weight
+vectors ``W`` ``(n, d)``, and ``choice_log_probabilities(W)`` over its choice set.
+"""
+
+from rewardlearn.feedback.base import Feedback, as_weights, log_softmax_choice
+from rewardlearn.feedback.choices import Choice, Comparison, Ranking, WeakComparison
+from rewardlearn.feedback.demonstrations import (
+    Demonstration,
+    StateActionDemonstration,
+    action_counts,
+    boltzmann_log_likelihood,
+)
+
+__all__ = [
+    "Choice",
+    "Comparison",
+    "Demonstration",
+    "Feedback",
+    "Ranking",
+    "StateActionDemonstration",
+    "WeakComparison",
+    "action_counts",
+    "as_weights",
+    "boltzmann_log_likelihood",
+    "log_softmax_choice",
+]

@@ -1,0 +1,269 @@
+"""Explicit choices among options: K-way choices, comparisons, weak comparisons, rankings.
+
+Every option is given by its feature counts ``Phi`` (summed along the trajectory it stands
+for), so an answer set is ``options`` of shape ``(m, K, d)`` with ``chosen`` ``(m,)``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass, replace
+from typing import ClassVar
+
+import numpy as np
+from scipy.special import log_ndtr, log_softmax
+
+from rewardlearn._validation import as_float_array
+from rewardlearn.feedback.base import Feedback, as_weights, log_softmax_choice
+
+__all__ = ["Choice", "Comparison", "Ranking", "WeakComparison"]
+
+COMPARISON_MODELS = ("bradley_terry", "thurstone")
+
+
+def _as_options(options, n_options: int | None = None) -> np.ndarray:
+    array = as_float_array(options, "options", ndim=(2, 3))
+    array = array[None] if array.ndim == 2 else array
+    if n_options is not None and array.shape[1] != n_options:
+        raise ValueError(
+            f"options: expected {n_options} options per answer, got shape {array.shape}"
+        )
+    if array.shape[1] < 2:
+        raise ValueError(f"options: a choice needs at least two options, got shape {array.shape}")
+    return array
+
+
+def _as_chosen(chosen, n_answers: int, n_options: int, name: str = "chosen") -> np.ndarray | None:
+    if chosen is None:
+        return None
+    index = np.atleast_1d(np.asarray(chosen))
+    if not np.issubdtype(index.dtype, np.integer) or index.shape != (n_answers,):
+        raise ValueError(f"{name}: expected {n_answers} integer option indices, got {index!r}")
+    if index.min() < 0 or index.max() >= n_options:
+        bad = int(np.flatnonzero((index < 0) | (index >= n_options))[0])
+        raise ValueError(
+            f"{name}: answer {bad} picks option {index[bad]}, outside [0, {n_options})"
+        )
+    return index.astype(np.int64)
+
+
+def _check_beta(beta) -> float:
+    beta = float(beta)
+    if not (np.isfinite(beta) and beta > 0):
+        raise ValueError(f"beta: expected a positive rationality, got {beta}")
+    return beta
+
+
+@dataclass(frozen=True, eq=False)
+class Choice(Feedback):
+    """Choices among K options, each made with probability ``softmax(beta w . Phi)``.
+
+    Args:
+        options: ``(m, K, d)`` feature counts of the options of m answers (or ``(K, d)``).
+        chosen: ``(m,)`` index of the option picked in each answer; None for a query not
+            yet answered.
+        beta: Rationality of the person answering.
+    """
+
+    options: np.ndarray
+    chosen: np.ndarray | None = None
+    beta: float = 1.0
+
+    n_options: ClassVar[int | None] = None
+    """Options per answer the type requires (None: any K >= 2)."""
+    extra_choices: ClassVar[int] = 0
+    """Answers beyond the options themselves (a tie, say)."""
+
+    def __post_init__(self) -> None:
+        options = _as_options(self.options, self.n_options)
+        object.__setattr__(self, "options", options)
+        m, K = options.shape[:2]
+        object.__setattr__(self, "chosen", _as_chosen(self.chosen, m, K + self.extra_choices))
+        object.__setattr__(self, "beta", _check_beta(self.beta))
+
+    @property
+    def n_features(self) -> int:
+        """Feature dimension d."""
+        return self.options.shape[2]
+
+    @property
+    def n_answers(self) -> int:
+        """Number of answers m."""
+        return self.options.shape[0]
+
+    def _utilities(self, W) -> tuple[np.ndarray, bool]:
+        weights, single = as_weights(W, self.n_features)
+        return self.beta * np.einsum("nd,mkd->nmk", weights, self.options), single
+
+    def _answered(self) -> np.ndarray:
+        if self.chosen is None:
+            raise ValueError("chosen: this query has not been answered yet")
+        return self.chosen
+
+    def choice_log_probabilities(self, W) -> np.ndarray:
+        """``(n, m, K)`` log-probability of picking each option."""
+        utilities, _ = self._utilities(W)
+        return log_softmax(utilities, axis=-1)
+
+    def log_likelihood(self, W):
+        """``sum_answers log P(chosen | w)`` for each row of W."""
+        chosen = self._answered()
+        utilities, single = self._utilities(W)
+        total = log_softmax_choice(utilities, chosen).sum(axis=1)
+        return float(total[0]) if single else total
+
+    def answered(self, chosen) -> Choice:
+        """The same options with these answers."""
+        return replace(self, chosen=chosen)
+
+
+@dataclass(frozen=True, eq=False)
+class Comparison(Choice):
+    """Pairwise comparisons: which of two trajectories is better.
+
+    ``model="bradley_terry"``: ``P(a > b) = sigmoid(beta w . (Phi_a - Phi_b))``, the two-option
+    case of :class:`Choice`. ``model="thurstone"``: the probit model
+    ``P(a > b) = Phi_normal(beta w . (Phi_a - Phi_b))`` of Thurstone's case V.
+
+    Args:
+        options: ``(m, 2, d)`` features of both trajectories of each pair (or ``(2, d)``).
+        chosen: ``(m,)`` 0 where the first was preferred, 1 where the second was.
+        beta: Rationality.
+        model: ``"bradley_terry"`` or ``"thurstone"``.
+    """
+
+    model: str = "bradley_terry"
+    n_options: ClassVar[int] = 2
+
+    def __post_init__(self) -> None:
+        if self.model not in COMPARISON_MODELS:
+            raise ValueError(f"model: expected one of {COMPARISON_MODELS}, got {self.model!r}")
+        super().__post_init__()
+
+    def _margins(self, W) -> tuple[np.ndarray, bool]:
+        """``beta w . (Phi_0 - Phi_1)``: ``(n, m)``."""
+        weights, single = as_weights(W, self.n_features)
+        difference = self.options[:, 0] - self.options[:, 1]
+        return self.beta * weights @ difference.T, single
+
+    def _log_link(self, x: np.ndarray) -> np.ndarray:
+        """``log P(first preferred)`` from the margins, computed stably."""
+        if self.model == "thurstone":
+            return log_ndtr(x)
+        return -np.logaddexp(0.0, -x)
+
+    def choice_log_probabilities(self, W) -> np.ndarray:
+        """``(n, m, 2)`` log-probability of preferring each trajectory."""
+        margins, _ = self._margins(W)
+        return np.stack([self._log_link(margins), self._log_link(-margins)], axis=-1)
+
+    def log_likelihood(self, W):
+        """``sum_pairs log P(preferred | w)``, one product per comparison."""
+        chosen = self._answered()
+        margins, single = self._margins(W)
+        signed = np.where(chosen == 0, margins, -margins)
+        total = self._log_link(signed).sum(axis=1)
+        return float(total[0]) if single else total
+
+
+@dataclass(frozen=True, eq=False)
+class WeakComparison(Choice):
+    """Comparisons that may be answered "about equal" (index 2).
+
+    Davidson's (1970) extension of Bradley-Terry, in choice form: the third option, a tie,
+    has utility ``log(nu) + beta (r_a + r_b) / 2``, so
+    ``P(tie) = nu sqrt(P_a P_b)`` relative to the two strict answers.
+
+    Args:
+        options: ``(m, 2, d)`` features of both trajectories of each pair.
+        chosen: ``(m,)`` 0 (first better), 1 (second better) or 2 (about equal).
+        beta: Rationality.
+        tie: Davidson's nu > 0; larger values make "about equal" more likely.
+    """
+
+    tie: float = 1.0
+    n_options: ClassVar[int] = 2
+    extra_choices: ClassVar[int] = 1
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not (np.isfinite(self.tie) and self.tie > 0):
+            raise ValueError(f"tie: expected a positive tie propensity, got {self.tie}")
+
+    def _utilities(self, W) -> tuple[np.ndarray, bool]:
+        strict, single = super()._utilities(W)
+        tie = np.log(self.tie) + strict.mean(axis=-1, keepdims=True)
+        return np.concatenate([strict, tie], axis=-1), single
+
+
+@dataclass(frozen=True, eq=False)
+class Ranking(Choice):
+    """Full or partial (top-k) rankings, as Plackett-Luce chains of choices.
+
+    By Luce's choice axiom ``P(a > b > c) = P(a | {a, b, c}) P(b | {b, c})``: the best option
+    is chosen from all, the next from the rest, and so on. A top-k ranking stops after k
+    choices.
+
+    Args:
+        options: ``(m, K, d)`` features of the options of each ranking.
+        chosen: ``(m, k)`` option indices from best to worst (k <= K, no repeats).
+        beta: Rationality.
+    """
+
+    def __post_init__(self) -> None:
+        options = _as_options(self.options)
+        object.__setattr__(self, "options", options)
+        object.__setattr__(self, "beta", _check_beta(self.beta))
+        if self.chosen is None:
+            return
+        order = np.asarray(self.chosen)
+        order = order[None] if order.ndim == 1 else order
+        m, K = options.shape[:2]
+        if (
+            not np.issubdtype(order.dtype, np.integer)
+            or order.ndim != 2
+            or order.shape[0] != m
+            or not 1 <= order.shape[1] <= K
+        ):
+            raise ValueError(
+                f"chosen: expected ({m}, k) orders with 1 <= k <= {K}, got {order.shape}"
+            )
+        if order.min() < 0 or order.max() >= K:
+            raise ValueError(f"chosen: option indices must lie in [0, {K})")
+        if any(len(set(row)) != len(row) for row in order.tolist()):
+            raise ValueError("chosen: a ranking lists each option at most once")
+        object.__setattr__(self, "chosen", order.astype(np.int64))
+
+    def log_likelihood_by_answer(self, W) -> np.ndarray:
+        """``(n, m)``: ``sum_j log P(order_j | options not yet ranked)`` for each ranking."""
+        order = self._answered()
+        utilities, _ = self._utilities(W)  # (n, m, K)
+        m, K = self.options.shape[:2]
+        # arrange each row as [ranked options in order..., the unranked ones]
+        position = np.full((m, K), K)
+        np.put_along_axis(position, order, np.arange(order.shape[1])[None], axis=1)
+        arrangement = np.argsort(position, axis=1, kind="stable")
+        arranged = np.take_along_axis(utilities, arrangement[None], axis=2)
+        # log-sum-exp of everything from position j on: the options still available
+        remaining = np.logaddexp.accumulate(arranged[..., ::-1], axis=-1)[..., ::-1]
+        k = order.shape[1]
+        return (arranged[..., :k] - remaining[..., :k]).sum(axis=2)
+
+    def log_likelihood(self, W):
+        """Summed log-probability of the rankings, ``(n,)``."""
+        total = self.log_likelihood_by_answer(np.atleast_2d(W)).sum(axis=1)
+        return float(total[0]) if np.ndim(W) == 1 else total
+
+    def choice_log_probabilities(self, W) -> np.ndarray:
+        """``(n, m, C)`` over all C orders of length k (exponential in K: for checks)."""
+        k = self.options.shape[1] if self.chosen is None else self.chosen.shape[1]
+        orders = itertools.permutations(range(self.options.shape[1]), k)
+        return np.stack(
+            [
+                replace(self, chosen=np.tile(order, (self.n_answers, 1))).log_likelihood_by_answer(
+                    W
+                )
+                for order in orders
+            ],
+            axis=-1,
+        )

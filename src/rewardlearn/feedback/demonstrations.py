@@ -1,0 +1,148 @@
+"""Demonstrations as choices: of a whole trajectory, or of an action in each state.
+
+- :class:`Demonstration`: the choice set is every trajectory, with
+  ``P(xi) ∝ exp(beta r_w(xi))`` in its causal form (Ziebart 2010): each action is chosen by
+  the soft-optimal policy of ``beta r_w``, exact on tabular MDPs through the soft backup.
+- :class:`StateActionDemonstration`: each action is chosen among the actions of its state
+  by ``softmax(beta Q*_w(s, .))``, the likelihood of Bayesian IRL (Ramachandran & Amir 2007).
+
+Both are evaluated for a whole batch of weights with one batched planner call.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.special import logsumexp
+
+from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback.base import Feedback, as_weights
+from rewardlearn.planning import soft_value_iteration, value_iteration
+from rewardlearn.planning._arrays import resolve_horizon, unambiguous_batch
+
+__all__ = ["Demonstration", "StateActionDemonstration", "action_counts", "boltzmann_log_likelihood"]
+
+
+def action_counts(mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> np.ndarray:
+    """How often each action was demonstrated in each state, ``(S, A)``."""
+    pairs = demonstration_pairs(mdp, demonstrations)
+    S, A = mdp.n_states, mdp.n_actions
+    flat = np.bincount(pairs.states * A + pairs.actions, minlength=S * A)
+    return flat.reshape(S, A).astype(np.float64)
+
+
+def boltzmann_log_likelihood(Q: np.ndarray, counts: np.ndarray, beta: float) -> np.ndarray:
+    """``sum_{s,a} counts(s, a) log softmax(beta Q(s, .))(a)`` for a batch ``Q`` (n, S, A)."""
+    visited = counts.sum(axis=1) > 0
+    scaled = beta * Q[:, visited, :]
+    log_normaliser = logsumexp(scaled, axis=2)  # (n, S_visited)
+    c = counts[visited]
+    return np.einsum("nsa,sa->n", scaled, c) - log_normaliser @ c.sum(axis=1)
+
+
+def _check_beta(beta) -> float:
+    beta = float(beta)
+    if not (np.isfinite(beta) and beta > 0):
+        raise ValueError(f"beta: expected a positive rationality, got {beta}")
+    return beta
+
+
+class _DemonstrationBase(Feedback):
+    def __init__(
+        self, mdp: TabularMDP, trajectories: Sequence[Trajectory], *, beta: float = 1.0
+    ) -> None:
+        self.mdp = mdp
+        self.trajectories = list(trajectories)
+        self.pairs = demonstration_pairs(mdp, self.trajectories)
+        self.beta = _check_beta(beta)
+        self.n_features = mdp.n_features
+        self.n_answers = len(self.trajectories)
+
+    def _rewards(self, W) -> tuple[np.ndarray, bool]:
+        weights, single = as_weights(W, self.n_features)
+        return unambiguous_batch(self.mdp, self.beta * self.mdp.reward(weights)), single
+
+
+class Demonstration(_DemonstrationBase):
+    """Trajectories chosen among all trajectories, MaxEnt-style.
+
+    ``log P(xi | w) = sum_t gamma^t log pi_t(a_t | s_t)`` with pi the soft-optimal policy of
+    ``beta r_w`` (discounted steps weighted as in :class:`rewardlearn.algorithms.MaxEntIRL`).
+
+    Args:
+        mdp: The tabular MDP the demonstrations were given in.
+        trajectories: The demonstrations.
+        beta: Rationality.
+        horizon: Finite horizon; defaults to the MDP's (None: discounted, stationary).
+    """
+
+    def __init__(
+        self,
+        mdp: TabularMDP,
+        trajectories: Sequence[Trajectory],
+        *,
+        beta: float = 1.0,
+        horizon: int | None = None,
+    ) -> None:
+        super().__init__(mdp, trajectories, beta=beta)
+        self.horizon = resolve_horizon(mdp, horizon)
+        if self.horizon is not None and self.pairs.steps.max() >= self.horizon:
+            raise ValueError("trajectories: a demonstration is longer than the horizon")
+
+    def choice_log_probabilities(self, W) -> np.ndarray:
+        """``(n, N, A)``: log-probability of every action at each demonstrated step."""
+        rewards, _ = self._rewards(W)
+        soft = soft_value_iteration(self.mdp, rewards, horizon=self.horizon, tol=1e-10)
+        log_policy = soft.Q - soft.V[..., None]
+        p = self.pairs
+        if self.horizon is None:
+            return log_policy[:, p.states, :]
+        return log_policy[:, p.steps, p.states, :]
+
+    def log_likelihood(self, W):
+        """Discounted log-probability of the demonstrated actions, ``(n,)``."""
+        log_probabilities = self.choice_log_probabilities(np.atleast_2d(W))
+        taken = np.take_along_axis(log_probabilities, self.pairs.actions[None, :, None], axis=2)
+        total = taken[..., 0] @ (self.mdp.gamma**self.pairs.steps)
+        return float(total[0]) if np.ndim(W) == 1 else total
+
+
+class StateActionDemonstration(_DemonstrationBase):
+    """Each demonstrated action chosen among its state's actions by ``softmax(beta Q*_w)``.
+
+    Args:
+        mdp: A discounted (infinite-horizon) tabular MDP.
+        trajectories: The demonstrations; only their (state, action) pairs matter.
+        beta: Rationality.
+        tol: Value-iteration tolerance.
+    """
+
+    def __init__(
+        self,
+        mdp: TabularMDP,
+        trajectories: Sequence[Trajectory],
+        *,
+        beta: float = 1.0,
+        tol: float = 1e-8,
+    ) -> None:
+        if mdp.horizon is not None:
+            raise ValueError("mdp: state-action demonstrations use Q* of a discounted MDP")
+        super().__init__(mdp, trajectories, beta=beta)
+        self.tol = tol
+        self.counts = action_counts(mdp, self.trajectories)
+
+    def choice_log_probabilities(self, W) -> np.ndarray:
+        """``(n, N, A)``: log softmax of ``beta Q*`` in each demonstrated state."""
+        rewards, _ = self._rewards(W)
+        Q = value_iteration(self.mdp, rewards, tol=self.tol).Q
+        scaled = Q[:, self.pairs.states, :]  # rewards already carry beta
+        return scaled - logsumexp(scaled, axis=2, keepdims=True)
+
+    def log_likelihood(self, W):
+        """Log-probability of the demonstrated actions, ``(n,)``."""
+        rewards, single = self._rewards(W)
+        Q = value_iteration(self.mdp, rewards, tol=self.tol).Q
+        total = boltzmann_log_likelihood(Q, self.counts, 1.0)
+        return float(total[0]) if single else total
