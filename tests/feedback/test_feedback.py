@@ -1,0 +1,143 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import rewardlearn as rl
+from rewardlearn.algorithms import maxent_log_likelihood
+from rewardlearn.feedback import (
+    Choice,
+    Comparison,
+    Demonstration,
+    Ranking,
+    StateActionDemonstration,
+    WeakComparison,
+)
+
+
+def small_world():
+    mdp = rl.envs.feature_gridworld(3, 3, gamma=0.9, slip=0.1, rng=0)
+    demos = rl.data.rollouts(mdp, np.full((9, 5), 0.2), 3, 5, rng=0)
+    return mdp, demos
+
+
+def make(kind, rng, m, K, d):
+    options = rng.normal(size=(m, K, d))
+    beta = float(rng.uniform(0.2, 5.0))
+    if kind == "choice":
+        return Choice(options, rng.integers(K, size=m), beta=beta)
+    if kind in ("bradley_terry", "thurstone"):
+        return Comparison(options[:, :2], rng.integers(2, size=m), beta=beta, model=kind)
+    if kind == "weak":
+        return WeakComparison(options[:, :2], rng.integers(3, size=m), beta=beta, tie=0.5)
+    if kind == "ranking":
+        k = int(rng.integers(1, K + 1))
+        return Ranking(options, np.array([rng.permutation(K)[:k] for _ in range(m)]), beta=beta)
+    mdp, demos = small_world()
+    if kind == "demonstration":
+        return Demonstration(mdp, demos, beta=beta)
+    return StateActionDemonstration(mdp, demos, beta=beta)
+
+
+KINDS = ["choice", "bradley_terry", "thurstone", "weak", "ranking", "demonstration", "state_action"]
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from(KINDS), st.integers(0, 10_000), st.integers(1, 4), st.integers(2, 4))
+def test_probabilities_over_the_choice_set_sum_to_one(kind, seed, m, K):
+    rng = np.random.default_rng(seed)
+    feedback = make(kind, rng, m, K, 3)
+    W = rng.normal(size=(5, feedback.n_features)) * 2
+    probabilities = np.exp(feedback.choice_log_probabilities(W))
+    np.testing.assert_allclose(probabilities.sum(axis=-1), 1.0, atol=1e-9)
+    assert feedback.log_likelihood(W).shape == (5,)
+    assert np.all(feedback.log_likelihood(W) <= 1e-12)
+    assert isinstance(feedback.log_likelihood(W[0]), float)
+
+
+@pytest.mark.parametrize("kind", ["choice", "bradley_terry", "thurstone", "weak"])
+def test_likelihood_is_the_probability_of_the_chosen_options(kind):
+    rng = np.random.default_rng(0)
+    feedback = make(kind, rng, 6, 3, 4)
+    W = rng.normal(size=(7, 4))
+    table = feedback.choice_log_probabilities(W)
+    expected = np.take_along_axis(table, feedback.chosen[None, :, None], axis=2)[..., 0].sum(axis=1)
+    np.testing.assert_allclose(feedback.log_likelihood(W), expected)
+
+
+def test_ranking_is_a_chain_of_luce_choices():
+    rng = np.random.default_rng(1)
+    options = rng.normal(size=(4, 3))  # a, b, c, d
+    W = rng.normal(size=(5, 3))
+    ranking = Ranking(options, [2, 0, 3, 1], beta=1.5)
+    first = Choice(options, 2, beta=1.5)
+    second = Choice(options[[0, 1, 3]], 0, beta=1.5)
+    third = Choice(options[[1, 3]], 1, beta=1.5)
+    np.testing.assert_allclose(
+        ranking.log_likelihood(W),
+        first.log_likelihood(W) + second.log_likelihood(W) + third.log_likelihood(W),
+    )
+    # a top-2 ranking stops after two choices
+    top_two = Ranking(options, [2, 0], beta=1.5)
+    np.testing.assert_allclose(
+        top_two.log_likelihood(W), first.log_likelihood(W) + second.log_likelihood(W)
+    )
+
+
+def test_bradley_terry_is_the_two_option_choice_and_thurstone_is_probit():
+    from scipy.stats import norm
+
+    rng = np.random.default_rng(2)
+    options = rng.normal(size=(10, 2, 3))
+    chosen = rng.integers(2, size=10)
+    W = rng.normal(size=(4, 3))
+    bt = Comparison(options, chosen, beta=2.0)
+    np.testing.assert_allclose(
+        bt.log_likelihood(W), Choice(options, chosen, beta=2.0).log_likelihood(W)
+    )
+    thurstone = Comparison(options, chosen, beta=2.0, model="thurstone")
+    margin = 2.0 * np.einsum("nd,md->nm", W, options[:, 0] - options[:, 1])
+    expected = np.log(norm.cdf(np.where(chosen == 0, margin, -margin))).sum(axis=1)
+    np.testing.assert_allclose(thurstone.log_likelihood(W), expected)
+
+
+def test_weak_comparison_is_davidsons_model():
+    options = np.array([[[1.0, 0.0], [0.0, 1.0]]])
+    w = np.array([0.3, -0.2])
+    r_a, r_b = options[0] @ w
+    nu = 0.7
+    weak = WeakComparison(options, [2], tie=nu)
+    denominator = np.exp(r_a) + np.exp(r_b) + nu * np.exp((r_a + r_b) / 2)
+    assert np.exp(weak.log_likelihood(w)) == pytest.approx(
+        nu * np.exp((r_a + r_b) / 2) / denominator
+    )
+
+
+def test_demonstration_likelihood_is_the_maxent_likelihood():
+    mdp, demos = small_world()
+    W = np.random.default_rng(3).normal(size=(4, mdp.n_features))
+    values = Demonstration(mdp, demos).log_likelihood(W)
+    for w, value in zip(W, values, strict=True):
+        assert value == pytest.approx(
+            len(demos) * maxent_log_likelihood(mdp, demos, w).value, rel=1e-8
+        )
+
+
+def test_bad_input_names_the_argument():
+    options = np.zeros((3, 2, 4))
+    with pytest.raises(ValueError, match="chosen: answer 1 picks option 5"):
+        Comparison(options, [0, 5, 1])
+    with pytest.raises(ValueError, match="model: expected one of"):
+        Comparison(options, [0, 1, 1], model="logit")
+    with pytest.raises(ValueError, match="beta: expected a positive rationality"):
+        Choice(options, [0, 1, 1], beta=0)
+    with pytest.raises(ValueError, match="tie: expected a positive"):
+        WeakComparison(options, [0, 2, 1], tie=0.0)
+    with pytest.raises(ValueError, match="lists each option at most once"):
+        Ranking(np.zeros((3, 4)), [0, 0])
+    with pytest.raises(ValueError, match="W: expected 4 weights per row"):
+        Comparison(options, [0, 1, 1]).log_likelihood(np.zeros(3))
+    with pytest.raises(ValueError, match="options: expected 2 options per answer"):
+        Comparison(np.zeros((3, 3, 4)), [0, 1, 1])
+    with pytest.raises(ValueError, match="has not been answered yet"):
+        Comparison(options).log_likelihood(np.zeros(4))
