@@ -1,5 +1,21 @@
-"""Posterior inference over reward weights: Metropolis-Hastings samplers in init/step form."""
+"""Posterior inference over reward weights: beliefs from feedback and the MH samplers."""
 
 from rewardlearn.inference import mh
+from rewardlearn.inference.belief import (
+    GaussianPrior,
+    SampleBelief,
+    SpherePrior,
+    gaussian,
+    posterior,
+    unit_sphere,
+)
 
-__all__ = ["mh"]
+__all__ = [
+    "GaussianPrior",
+    "SampleBelief",
+    "SpherePrior",
+    "gaussian",
+    "mh",
+    "posterior",
+    "unit_sphere",
+]

@@ -19,6 +19,7 @@ __all__ = [
     "MHState",
     "adapt_step_size",
     "box_coordinate_proposal",
+    "gaussian_proposal",
     "init",
     "sphere_proposal",
     "step",
@@ -110,6 +111,11 @@ def sphere_proposal(rng: np.random.Generator, position: np.ndarray, step_size: n
     """Gaussian step, then back onto the unit sphere; symmetric by rotational invariance."""
     moved = position + step_size[:, None] * rng.standard_normal(position.shape)
     return moved / np.linalg.norm(moved, axis=1, keepdims=True)
+
+
+def gaussian_proposal(rng: np.random.Generator, position: np.ndarray, step_size: np.ndarray):
+    """Gaussian random walk in R^d, ``x + step * N(0, I)``; symmetric."""
+    return position + step_size[:, None] * rng.standard_normal(position.shape)
 
 
 def box_coordinate_proposal() -> Proposal:

@@ -1,0 +1,5 @@
+"""People in the loop: simulated teachers now, real ones through the same interface."""
+
+from rewardlearn.humans.teachers import BoltzmannTeacher, PerfectTeacher
+
+__all__ = ["BoltzmannTeacher", "PerfectTeacher"]

@@ -1,0 +1,61 @@
+"""Simulated people who answer queries, for experiments without a person in the loop.
+
+A query is an unanswered feedback item, e.g. ``Comparison(options)``; ``teacher.answer(query)``
+returns the same item with the teacher's answers filled in. A real person answers through
+the same interface.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from rewardlearn._validation import as_float_array, as_rng
+from rewardlearn.feedback.choices import Choice
+
+__all__ = ["BoltzmannTeacher", "PerfectTeacher"]
+
+
+class BoltzmannTeacher:
+    """Answers Boltzmann-rationally with its own true weights and rationality.
+
+    Args:
+        weights: ``(d,)`` the teacher's true reward weights.
+        beta: The teacher's rationality (the model the learner assumes may differ).
+        rng: Seed or ``numpy.random.Generator``.
+    """
+
+    def __init__(self, weights, *, beta: float = 1.0, rng=None) -> None:
+        self.weights = as_float_array(weights, "weights", ndim=1)
+        if not beta > 0:
+            raise ValueError(f"beta: expected a positive rationality, got {beta}")
+        self.beta = float(beta)
+        self.rng = as_rng(rng)
+
+    def _log_probabilities(self, query: Choice) -> np.ndarray:
+        if not isinstance(query, Choice):
+            raise TypeError(
+                f"query: expected a choice-type feedback query, got {type(query).__name__}"
+            )
+        return replace(query, chosen=None, beta=self.beta).choice_log_probabilities(self.weights)[0]
+
+    def answer(self, query: Choice) -> Choice:
+        """The query answered: each option drawn with probability ``softmax(beta r_w)``."""
+        log_probabilities = self._log_probabilities(query)  # (m, C)
+        probabilities = np.exp(log_probabilities)
+        cumulative = np.cumsum(probabilities, axis=1)
+        draws = self.rng.random(len(cumulative))[:, None] * cumulative[:, -1:]
+        chosen = np.minimum((cumulative <= draws).sum(axis=1), cumulative.shape[1] - 1)
+        return replace(query, chosen=chosen)
+
+
+class PerfectTeacher(BoltzmannTeacher):
+    """Always picks the best option under its weights (the limit beta -> infinity)."""
+
+    def __init__(self, weights) -> None:
+        super().__init__(weights, beta=1.0)
+
+    def answer(self, query: Choice) -> Choice:
+        """The query answered with the most probable option."""
+        return replace(query, chosen=self._log_probabilities(query).argmax(axis=1))
