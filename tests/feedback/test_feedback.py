@@ -8,8 +8,16 @@ from rewardlearn.algorithms import maxent_log_likelihood
 from rewardlearn.feedback import (
     Choice,
     Comparison,
+    Correction,
+    CreditAssignment,
+    Critique,
     Demonstration,
+    EStop,
+    Improvement,
+    InitialState,
+    ProxyReward,
     Ranking,
+    RewardPunish,
     StateActionDemonstration,
     WeakComparison,
 )
@@ -33,16 +41,37 @@ def make(kind, rng, m, K, d):
     if kind == "ranking":
         k = int(rng.integers(1, K + 1))
         return Ranking(options, np.array([rng.permutation(K)[:k] for _ in range(m)]), beta=beta)
+    if kind == "improvement":
+        return Improvement(options[:, 0], options[:, 1], beta=beta)
+    if kind == "correction":
+        return Correction(options[0, 0], options[0, 1], rng.normal(size=(3, d)), beta=beta)
+    if kind == "estop":
+        return EStop(rng.normal(size=(K + 2, d)), int(rng.integers(K + 2)), beta=beta)
+    if kind == "reward_punish":
+        return RewardPunish(options[:, 0], options[0, 1], rng.random(m) < 0.5, beta=beta)
+    if kind == "credit":
+        return CreditAssignment(rng.normal(size=(K + 3, d)), 1, 3, beta=beta)
     mdp, demos = small_world()
     if kind == "demonstration":
         return Demonstration(mdp, demos, beta=beta)
-    return StateActionDemonstration(mdp, demos, beta=beta)
+    if kind == "state_action":
+        return StateActionDemonstration(mdp, demos, beta=beta)
+    if kind == "initial_state":
+        return InitialState(mdp, rng.integers(9, size=m), beta=beta)
+    if kind == "proxy":
+        return ProxyReward(mdp, rng.normal(size=(K, d)), int(rng.integers(K)), beta=beta)
+    states, actions = rng.integers(9, size=m), rng.integers(5, size=m)
+    return Critique(mdp, states, actions, rng.random(m) < 0.5, beta=beta)
 
 
-KINDS = ["choice", "bradley_terry", "thurstone", "weak", "ranking", "demonstration", "state_action"]
+KINDS = [
+    "choice", "bradley_terry", "thurstone", "weak", "ranking", "demonstration", "state_action",
+    "improvement", "correction", "estop", "reward_punish", "credit", "initial_state", "proxy",
+    "critique",
+]  # fmt: skip
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=80, deadline=None)
 @given(st.sampled_from(KINDS), st.integers(0, 10_000), st.integers(1, 4), st.integers(2, 4))
 def test_probabilities_over_the_choice_set_sum_to_one(kind, seed, m, K):
     rng = np.random.default_rng(seed)
@@ -141,3 +170,49 @@ def test_bad_input_names_the_argument():
         Comparison(np.zeros((3, 3, 4)), [0, 1, 1])
     with pytest.raises(ValueError, match="has not been answered yet"):
         Comparison(options).log_likelihood(np.zeros(4))
+
+
+def test_estop_grounds_to_prefixes_that_stay_put():
+    phi = np.array([[1.0, 0.0], [0.0, 1.0], [2.0, 0.0]])
+    stop = EStop(phi, 1)
+    np.testing.assert_allclose(
+        stop.choice.options[0],
+        [[3.0, 0.0], [1.0, 2.0], [3.0, 1.0], [3.0, 1.0]],  # stop at 0, 1, 2; never stopped
+    )
+    assert stop.choice.chosen[0] == 1
+    assert EStop(phi, None).choice.chosen[0] == 3
+    with pytest.raises(ValueError, match=r"stop: expected a step in \[0, 3\)"):
+        EStop(phi, 3)
+
+
+def test_credit_assignment_and_reward_punish_options():
+    phi = np.arange(10.0).reshape(5, 2)
+    credit = CreditAssignment(phi, 2, 2)
+    np.testing.assert_allclose(credit.choice.options[0], [phi[i] + phi[i + 1] for i in range(4)])
+    verdict = RewardPunish([[1.0, 0.0], [0.0, 1.0]], [0.5, 0.5], [True, False])
+    np.testing.assert_array_equal(verdict.choice.chosen, [0, 1])
+
+
+def test_initial_state_prefers_valuable_starts_and_proxy_reward_recovers_the_designer():
+    mdp, _ = small_world()
+    w = mdp.true_weights
+    V = rl.planning.value_iteration(mdp, mdp.reward(w)).V
+    best, worst = int(V.argmax()), int(V.argmin())
+    assert InitialState(mdp, best).log_likelihood(w) > InitialState(mdp, worst).log_likelihood(w)
+    # inverse reward design: the proxy the designer chose makes the truth more likely than its
+    # opposite
+    proxies = np.stack([w, -w, np.roll(w, 1)])
+    chosen = ProxyReward(mdp, proxies, 0, beta=5.0)
+    assert chosen.log_likelihood(w) > chosen.log_likelihood(-w)
+
+
+def test_critique_marks():
+    mdp, _ = small_world()
+    w = mdp.true_weights
+    optimal = rl.planning.value_iteration(mdp, mdp.reward(w)).policy.argmax(axis=1)
+    wrong = (optimal + 1) % 5
+    states = np.arange(9)
+    good = Critique(mdp, states, optimal, np.ones(9, bool), beta=5.0)
+    bad = Critique(mdp, states, wrong, np.zeros(9, bool), beta=5.0)
+    assert good.log_likelihood(w) > good.log_likelihood(-w)
+    assert bad.log_likelihood(w) > bad.log_likelihood(-w)

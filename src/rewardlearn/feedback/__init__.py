@@ -12,13 +12,31 @@ from rewardlearn.feedback.demonstrations import (
     action_counts,
     boltzmann_log_likelihood,
 )
+from rewardlearn.feedback.grounded import (
+    Correction,
+    CreditAssignment,
+    Critique,
+    EStop,
+    Improvement,
+    InitialState,
+    ProxyReward,
+    RewardPunish,
+)
 
 __all__ = [
     "Choice",
     "Comparison",
+    "Correction",
+    "CreditAssignment",
+    "Critique",
     "Demonstration",
+    "EStop",
     "Feedback",
+    "Improvement",
+    "InitialState",
+    "ProxyReward",
     "Ranking",
+    "RewardPunish",
     "StateActionDemonstration",
     "WeakComparison",
     "action_counts",
