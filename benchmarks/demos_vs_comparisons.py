@@ -1,5 +1,7 @@
-"""What Biyik et al. (IJRR 2021) compare: 5 demonstrations against 1 demonstration + 15
-comparisons, as the alignment of the posterior mean with the planted weights.
+"""5 demonstrations against 1 demonstration + 15 comparisons, as Biyik et al. compare.
+
+The measure (after Biyik et al., IJRR 2021) is the alignment of the posterior mean with the
+planted weights.
 
 Run: python benchmarks/demos_vs_comparisons.py [--seeds N]
 
@@ -54,9 +56,10 @@ def main() -> None:
     results = np.array([run(seed) for seed in range(parser.parse_args().seeds)])
     for name, column in (("5 demonstrations", 0), ("1 demonstration + 15 comparisons", 1)):
         values = results[:, column]
+        error = values.std(ddof=1) / np.sqrt(len(values))
         print(
-            f"{name}: alignment {values.mean():.3f} +- {values.std(ddof=1) / np.sqrt(len(values)):.3f} "
-            f"(mean +- s.e. over {len(values)} seeds; per seed {np.round(values, 3).tolist()})"
+            f"{name}: alignment {values.mean():.3f} +- {error:.3f} (mean +- s.e. over "
+            f"{len(values)} seeds; per seed {np.round(values, 3).tolist()})"
         )
 
 
