@@ -1,5 +1,6 @@
 """People in the loop: simulated teachers now, real ones through the same interface."""
 
+from rewardlearn.humans.bpref import BPrefAnswers, BPrefTeacher
 from rewardlearn.humans.teachers import BoltzmannTeacher, PerfectTeacher
 
-__all__ = ["BoltzmannTeacher", "PerfectTeacher"]
+__all__ = ["BPrefAnswers", "BPrefTeacher", "BoltzmannTeacher", "PerfectTeacher"]
