@@ -1,4 +1,4 @@
-"""Posterior inference over reward weights: beliefs from feedback and the MH samplers."""
+"""Posterior inference over reward weights: beliefs from feedback, modes, and the samplers."""
 
 from rewardlearn.inference import mh
 from rewardlearn.inference.belief import (
@@ -9,12 +9,17 @@ from rewardlearn.inference.belief import (
     posterior,
     unit_sphere,
 )
+from rewardlearn.inference.mode import Laplace, Mode, laplace, map_estimate
 
 __all__ = [
     "GaussianPrior",
+    "Laplace",
+    "Mode",
     "SampleBelief",
     "SpherePrior",
     "gaussian",
+    "laplace",
+    "map_estimate",
     "mh",
     "posterior",
     "unit_sphere",

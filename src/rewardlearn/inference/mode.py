@@ -1,0 +1,115 @@
+"""The posterior mode by gradient, and the Laplace approximation around it.
+
+Gradients and Hessians of the log posterior come from central differences, evaluated as
+one batch of weight vectors, since every feedback likelihood is vectorised over weights.
+On the unit sphere the mode is found over ``theta`` with ``w = theta / |theta|``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import scipy.optimize
+
+from rewardlearn.feedback.base import Feedback
+from rewardlearn.inference.belief import GaussianPrior, SpherePrior, unit_sphere
+
+__all__ = ["Laplace", "Mode", "laplace", "map_estimate"]
+
+
+class Mode(NamedTuple):
+    """The MAP weights, the log posterior there (up to a constant), and convergence."""
+
+    weights: np.ndarray
+    log_posterior: float
+    converged: bool
+
+
+class Laplace(NamedTuple):
+    """A Gaussian approximation ``N(mean, covariance)`` of the posterior."""
+
+    mean: np.ndarray
+    covariance: np.ndarray
+
+    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``n`` draws ``(n, d)``."""
+        return rng.multivariate_normal(self.mean, self.covariance, size=n)
+
+
+def _items(feedback) -> list[Feedback]:
+    items = [feedback] if isinstance(feedback, Feedback) else list(feedback)
+    if not items:
+        raise ValueError("feedback: expected at least one feedback item")
+    return items
+
+
+def _log_posterior(items, prior):
+    def value(W: np.ndarray) -> np.ndarray:
+        total = prior.log_density(W)
+        for item in items:
+            total = total + item.log_likelihood(W)
+        return total
+
+    return value
+
+
+def map_estimate(feedback, prior=None, *, x0=None, step: float = 1e-5) -> Mode:
+    """Maximise the log posterior with L-BFGS and batched central-difference gradients.
+
+    Args:
+        feedback: Feedback item(s).
+        prior: :func:`~rewardlearn.inference.unit_sphere` (default) or
+            :func:`~rewardlearn.inference.gaussian`.
+        x0: Starting weights (default: the best of a few prior draws).
+        step: Finite-difference step.
+
+    Returns:
+        A :class:`Mode`.
+    """
+    items = _items(feedback)
+    d = items[0].n_features
+    prior = unit_sphere(d) if prior is None else prior
+    value = _log_posterior(items, prior)
+    on_sphere = isinstance(prior, SpherePrior)
+
+    def to_weights(theta: np.ndarray) -> np.ndarray:
+        return theta / np.linalg.norm(theta, axis=-1, keepdims=True) if on_sphere else theta
+
+    if x0 is None:
+        starts = prior.sample(np.random.default_rng(0), 64)
+        x0 = starts[int(np.argmax(value(starts)))]
+    offsets = step * np.concatenate([np.eye(d), -np.eye(d)])
+
+    def negative(theta: np.ndarray):
+        values = value(to_weights(np.vstack([theta, theta + offsets])))
+        gradient = (values[1 : d + 1] - values[d + 1 :]) / (2 * step)
+        return -values[0], -gradient
+
+    result = scipy.optimize.minimize(
+        negative, np.asarray(x0, dtype=float), jac=True, method="L-BFGS-B",
+        options={"gtol": 1e-7, "maxiter": 500},
+    )  # fmt: skip
+    return Mode(to_weights(result.x), -float(result.fun), bool(result.success))
+
+
+def laplace(feedback, prior: GaussianPrior, *, step: float = 1e-4) -> Laplace:
+    """Gaussian approximation at the mode, with covariance the inverse negative Hessian.
+
+    Needs a Gaussian prior (weights in R^d): on the sphere the posterior is not a density
+    over R^d.
+    """
+    if not isinstance(prior, GaussianPrior):
+        raise ValueError("prior: the Laplace approximation needs a Gaussian prior on R^d")
+    items = _items(feedback)
+    mode = map_estimate(items, prior)
+    value = _log_posterior(items, prior)
+    d = len(mode.weights)
+    eye = step * np.eye(d)
+    # f(x + e_i + e_j), f(x + e_i - e_j), f(x - e_i + e_j), f(x - e_i - e_j) for all i, j
+    plus, minus = eye[:, None, :] + eye[None, :, :], eye[:, None, :] - eye[None, :, :]
+    corners = np.concatenate([plus, minus, -minus, -plus]).reshape(-1, d) + mode.weights
+    f = value(corners).reshape(4, d, d)
+    hessian = (f[0] - f[1] - f[2] + f[3]) / (4 * step**2)
+    covariance = np.linalg.inv(-0.5 * (hessian + hessian.T))
+    return Laplace(mode.weights, covariance)
