@@ -22,8 +22,10 @@ from rewardlearn.feedback.grounded import (
     ProxyReward,
     RewardPunish,
 )
+from rewardlearn.feedback.io import FEEDBACK_SCHEMA_VERSION, load_feedback, save_feedback
 
 __all__ = [
+    "FEEDBACK_SCHEMA_VERSION",
     "Choice",
     "Comparison",
     "Correction",
@@ -42,5 +44,7 @@ __all__ = [
     "action_counts",
     "as_weights",
     "boltzmann_log_likelihood",
+    "load_feedback",
     "log_softmax_choice",
+    "save_feedback",
 ]
