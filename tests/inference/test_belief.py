@@ -27,6 +27,8 @@ def test_posterior_mean_aligns_with_planted_weights(model):
         alignments.append(rl.metrics.alignment(belief.mean(), w))
         assert belief.samples.shape == (2000, 4)
         assert 0.15 < belief.acceptance_rate < 0.6
+        diagnostics = belief.diagnostics()
+        assert np.all(diagnostics["rhat"] < 1.1) and np.all(diagnostics["ess"] > 100)
     assert np.mean(alignments) >= 0.9
 
 
@@ -91,3 +93,10 @@ def test_teachers():
     np.testing.assert_array_equal(best.chosen, np.argmax(options[:5] @ w, axis=1))
     with pytest.raises(TypeError, match="expected a choice-type feedback query"):
         PerfectTeacher(w).answer("which one?")
+
+
+def test_diagnostics_flag_chains_that_disagree():
+    _, answers = planted_comparisons(0, "bradley_terry")
+    belief = posterior(answers, n_samples=400, burn_in=0, step_size=1e-4, rng=0)
+    # four chains that barely moved from four random starts
+    assert np.max(belief.diagnostics()["rhat"]) > 1.5

@@ -115,6 +115,29 @@ class SampleBelief:
         index = np.unravel_index(np.argmax(self.log_density), self.log_density.shape)
         return self.chains[index]
 
+    def diagnostics(self) -> dict[str, np.ndarray]:
+        """Split R-hat and bulk effective sample size of each weight, computed by arviz.
+
+        Returns:
+            ``{"rhat": (d,), "ess": (d,)}``; R-hat near 1 (below about 1.01) means the chains
+            agree.
+        """
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", FutureWarning)
+            try:
+                import arviz
+            except ImportError as error:  # pragma: no cover - depends on the environment
+                raise ImportError(
+                    "diagnostics need arviz: pip install 'rewardlearn[bayes]'"
+                ) from error
+            dataset = arviz.convert_to_dataset({"w": self.chains})
+            return {
+                "rhat": np.asarray(arviz.rhat(dataset)["w"].values),
+                "ess": np.asarray(arviz.ess(dataset)["w"].values),
+            }
+
     def update(self, more_feedback, *, burn_in: int | None = None, rng=None) -> SampleBelief:
         """The belief after more feedback, continuing each chain from its last position."""
         more = [more_feedback] if isinstance(more_feedback, Feedback) else list(more_feedback)
