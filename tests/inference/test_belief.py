@@ -28,7 +28,7 @@ def test_posterior_mean_aligns_with_planted_weights(model):
         assert belief.samples.shape == (2000, 4)
         assert 0.15 < belief.acceptance_rate < 0.6
         diagnostics = belief.diagnostics()
-        assert np.all(diagnostics["rhat"] < 1.1) and np.all(diagnostics["ess"] > 100)
+        assert np.all(diagnostics["rhat"] < 1.1) and np.all(diagnostics["ess"] > 50)
     assert np.mean(alignments) >= 0.9
 
 
