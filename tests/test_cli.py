@@ -74,3 +74,21 @@ def test_import_stays_light():
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=60
     )
     assert result.stdout.strip() == "[]"
+
+
+def test_learn_reads_a_feedback_file(tmp_path, capsys):
+    from rewardlearn.feedback import Comparison, save_feedback
+    from rewardlearn.humans import BoltzmannTeacher
+
+    rng = np.random.default_rng(0)
+    w = np.array([0.8, -0.6])
+    answers = BoltzmannTeacher(w, rng=0).answer(Comparison(rng.normal(size=(300, 2, 2))))
+    save_feedback(tmp_path / "answers.jsonl", [answers])
+    argv = ["learn", "--feedback", str(tmp_path / "answers.jsonl"), "--out", str(tmp_path)]
+    assert main([*argv, "--samples", "2000"]) == 0
+    out = capsys.readouterr().out
+    means = [float(line.split("│")[2].split()[0]) for line in out.splitlines() if "w[" in line]
+    np.testing.assert_allclose(means, w, atol=0.1)
+    assert (tmp_path / "marginals.png").exists()
+    assert main(["learn", "--feedback", str(tmp_path / "missing.jsonl")]) == 2
+    assert "missing.jsonl" in capsys.readouterr().err

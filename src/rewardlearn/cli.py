@@ -49,6 +49,20 @@ def _parser() -> argparse.ArgumentParser:
         "--out", type=Path, default=Path("irl-output"), help="folder for the reward heatmaps"
     )
 
+    learn = commands.add_parser(
+        "learn", help="fit a posterior over reward weights from a saved feedback file"
+    )
+    learn.add_argument("--feedback", type=Path, required=True, help="a JSON-lines feedback file")
+    learn.add_argument(
+        "--env", default=None, help="registered environment (needed for demonstrations)"
+    )
+    learn.add_argument("--prior", choices=("sphere", "gaussian"), default="sphere")
+    learn.add_argument("--samples", type=int, default=4000, help="posterior samples to keep")
+    learn.add_argument("--seed", type=int, default=0)
+    learn.add_argument(
+        "--out", type=Path, default=Path("learn-output"), help="folder for the marginals plot"
+    )
+
     commands.add_parser("envs", help="list the registered environments")
     return parser
 
@@ -69,8 +83,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _list_envs()
         if arguments.command == "irl":
             return _irl(arguments)
+        if arguments.command == "learn":
+            return _learn_posterior(arguments)
         return _demo(arguments)
-    except (ValueError, ImportError) as error:
+    except (ValueError, ImportError, OSError) as error:
         print(f"rewardlearn {arguments.command}: {error}", file=sys.stderr)
         return 2
 
@@ -90,6 +106,46 @@ def _list_envs() -> int:
     for item in specs:
         table.add_row(item.id, item.description)
     Console().print(table)
+    return 0
+
+
+def _learn_posterior(arguments: argparse.Namespace) -> int:
+    _require_cli_extra()
+    from rich.console import Console
+
+    from rewardlearn import feedback as fb
+    from rewardlearn import inference
+
+    console = Console()
+    mdp = rl.envs.make(arguments.env) if arguments.env else None
+    items = fb.load_feedback(arguments.feedback, mdp=mdp)
+    if not items:
+        raise ValueError(f"--feedback: {arguments.feedback} holds no feedback")
+    d = items[0].n_features
+    prior = inference.unit_sphere(d) if arguments.prior == "sphere" else inference.gaussian(d)
+    with _progress(console) as progress:
+        progress.add_task(f"sampling the posterior from {len(items)} feedback item(s)", total=None)
+        belief = inference.posterior(items, prior, n_samples=arguments.samples, rng=arguments.seed)
+        diagnostics = belief.diagnostics()
+    low, high = np.quantile(belief.samples, [0.025, 0.975], axis=0)
+    rows = [
+        (f"w[{i}]", f"{m:+.3f}  [{lo:+.3f}, {hi:+.3f}]  R-hat {r:.3f}  ESS {e:.0f}")
+        for i, (m, lo, hi, r, e) in enumerate(
+            zip(belief.mean(), low, high, diagnostics["rhat"], diagnostics["ess"], strict=True)
+        )
+    ]
+    rows.append(("acceptance rate", f"{belief.acceptance_rate:.2f}"))
+    _print_table(console, f"posterior mean and 95% interval ({arguments.feedback.name})", rows)
+    from matplotlib.figure import Figure
+
+    from rewardlearn import plotting
+
+    figure = Figure(figsize=(2.6 * d, 2.4), layout="constrained")
+    for i, ax in enumerate(figure.subplots(1, d, squeeze=False)[0]):
+        ax.hist(belief.samples[:, i], bins=40, color="tab:blue")
+        ax.set_title(f"w[{i}]")
+        ax.set_yticks([])
+    console.print(f"wrote {plotting.save_figure(figure, arguments.out / 'marginals.png')}")
     return 0
 
 
