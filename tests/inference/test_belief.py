@@ -100,3 +100,18 @@ def test_diagnostics_flag_chains_that_disagree():
     belief = posterior(answers, n_samples=400, burn_in=0, step_size=1e-4, rng=0)
     # four chains that barely moved from four random starts
     assert np.max(belief.diagnostics()["rhat"]) > 1.5
+
+
+def test_rationality_of_each_source_can_be_inferred():
+    rng = np.random.default_rng(0)
+    w = rng.normal(size=3)
+    w /= np.linalg.norm(w)
+    careful = BoltzmannTeacher(w, beta=5.0, rng=1).answer(Comparison(rng.normal(size=(300, 2, 3))))
+    noisy = BoltzmannTeacher(w, beta=0.5, rng=2).answer(Comparison(rng.normal(size=(300, 2, 3))))
+    belief = posterior([careful, noisy], infer_beta=True, n_samples=4000, rng=0)
+    assert belief.betas.shape == (4000, 2)
+    np.testing.assert_allclose(np.median(belief.betas, axis=0), [5.0, 0.5], rtol=0.25)
+    assert rl.metrics.alignment(belief.mean(), w) > 0.95
+    more = BoltzmannTeacher(w, beta=2.0, rng=3).answer(Comparison(rng.normal(size=(100, 2, 3))))
+    assert belief.update(more, rng=1).betas.shape == (4000, 3)
+    assert posterior(careful, n_samples=10, burn_in=1, rng=0).betas is None

@@ -73,14 +73,41 @@ def gaussian(d: int, scale: float = 1.0) -> GaussianPrior:
     return GaussianPrior(check_positive_int(d, "d"), float(scale))
 
 
-def _log_posterior(feedback: Sequence[Feedback], prior):
-    def log_density(W: np.ndarray, aux):
+def _log_posterior(feedback: Sequence[Feedback], prior, d: int, log_beta_prior):
+    """Log density of positions ``(n, d [+ K])``: weights, then each source's log beta.
+
+    Every likelihood depends on the rationality and the weights only through ``beta w``, so
+    a source with inferred rationality ``beta_k`` is scored at ``(beta_k / beta) w``.
+    """
+
+    def log_density(Z: np.ndarray, aux):
+        W = Z[:, :d]
         total = prior.log_density(W)
-        for item in feedback:
-            total = total + item.log_likelihood(W)
+        if Z.shape[1] == d:
+            for item in feedback:
+                total = total + item.log_likelihood(W)
+            return total, aux
+        mean, scale = log_beta_prior
+        for k, item in enumerate(feedback):
+            log_beta = Z[:, d + k]
+            total = total - 0.5 * ((log_beta - mean) / scale) ** 2
+            total = total + item.log_likelihood(W * (np.exp(log_beta) / item.beta)[:, None])
         return total, aux
 
     return log_density
+
+
+def _joint_proposal(weights_proposal, d: int):
+    """The prior's move for the weights and a Gaussian step for any log-rationalities."""
+
+    def proposal(rng: np.random.Generator, position: np.ndarray, step_size: np.ndarray):
+        moved = weights_proposal(rng, position[:, :d], step_size)
+        if position.shape[1] == d:
+            return moved
+        extra = mh.gaussian_proposal(rng, position[:, d:], step_size)
+        return np.concatenate([moved, extra], axis=1)
+
+    return proposal
 
 
 @dataclass(frozen=True, eq=False)
@@ -90,6 +117,8 @@ class SampleBelief:
     Attributes:
         samples: ``(n, d)`` samples pooled over chains.
         chains: ``(n_chains, per_chain, d)`` the same, chain by chain.
+        betas: ``(n, K)`` samples of each feedback source's rationality when inferred
+            (None when the betas are fixed).
         log_density: ``(n_chains, per_chain)`` unnormalised log posterior of each sample.
         acceptance_rate: Fraction of proposals accepted after burn-in.
         feedback: The feedback the belief conditions on.
@@ -99,6 +128,7 @@ class SampleBelief:
 
     samples: np.ndarray
     chains: np.ndarray
+    betas: np.ndarray | None
     log_density: np.ndarray
     acceptance_rate: float
     feedback: tuple
@@ -143,9 +173,13 @@ class SampleBelief:
         more = [more_feedback] if isinstance(more_feedback, Feedback) else list(more_feedback)
         settings = dict(self.settings)
         settings["burn_in"] = max(settings["burn_in"] // 5, 1) if burn_in is None else burn_in
+        start = self._state.position
+        if settings["infer_beta"]:  # new sources start at the prior's median rationality
+            fresh = np.full((len(start), len(more)), settings["log_beta_prior"][0])
+            start = np.concatenate([start, fresh], axis=1)
         return _sample(
             (*self.feedback, *more), self.prior, settings, as_rng(rng),
-            start=self._state.position, step_size=self._state.step_size,
+            start=start, step_size=self._state.step_size,
         )  # fmt: skip
 
 
@@ -159,6 +193,8 @@ def posterior(
     thin: int = 1,
     step_size: float = 0.3,
     target_acceptance: float = 0.3,
+    infer_beta: bool = False,
+    log_beta_prior: tuple[float, float] = (0.0, 1.0),
     rng=None,
 ) -> SampleBelief:
     """Sample the posterior over reward weights given any mix of feedback.
@@ -173,6 +209,9 @@ def posterior(
         thin: Keep every ``thin``-th step.
         step_size: Initial proposal scale.
         target_acceptance: Acceptance rate the step size adapts towards.
+        infer_beta: Sample each feedback item's rationality too (one source per item),
+            instead of taking the ``beta`` it carries as known.
+        log_beta_prior: ``(mean, sd)`` of the Gaussian prior on each log-rationality.
         rng: Seed or ``numpy.random.Generator``.
 
     Returns:
@@ -194,25 +233,33 @@ def posterior(
         "burn_in": int(burn_in),
         "thin": check_positive_int(thin, "thin"),
         "target_acceptance": float(target_acceptance),
+        "infer_beta": bool(infer_beta),
+        "log_beta_prior": (float(log_beta_prior[0]), float(log_beta_prior[1])),
     }
+    if not settings["log_beta_prior"][1] > 0:
+        raise ValueError(f"log_beta_prior: expected a positive sd, got {log_beta_prior[1]}")
     if settings["burn_in"] < 0:
         raise ValueError(f"burn_in: expected a non-negative integer, got {burn_in}")
     generator = as_rng(rng)
     start = prior.sample(generator, settings["n_chains"])
+    if infer_beta:
+        log_betas = np.full((settings["n_chains"], len(items)), settings["log_beta_prior"][0])
+        start = np.concatenate([start, log_betas], axis=1)
     steps = np.full(settings["n_chains"], float(step_size))
     return _sample(tuple(items), prior, settings, generator, start=start, step_size=steps)
 
 
 def _sample(feedback, prior, settings, rng, *, start, step_size) -> SampleBelief:
-    log_density = _log_posterior(feedback, prior)
-    propose = prior.proposal()
+    d = prior.d
+    log_density = _log_posterior(feedback, prior, d, settings["log_beta_prior"])
+    propose = _joint_proposal(prior.proposal(), d)
     state = mh.init(start, log_density)._replace(step_size=np.asarray(step_size, dtype=float))
     for iteration in range(settings["burn_in"]):
         state, info = mh.step(rng, state, log_density, propose)
         state = mh.adapt_step_size(state, info, iteration, target=settings["target_acceptance"])
-    n_chains, d = state.position.shape
+    n_chains, width = state.position.shape
     per_chain = -(-settings["n_samples"] // n_chains)
-    chains = np.empty((n_chains, per_chain, d))
+    chains = np.empty((n_chains, per_chain, width))
     densities = np.empty((n_chains, per_chain))
     accepted = 0
     for kept in range(per_chain):
@@ -221,9 +268,11 @@ def _sample(feedback, prior, settings, rng, *, start, step_size) -> SampleBelief
             accepted += int(info.accepted.sum())
         chains[:, kept] = state.position
         densities[:, kept] = state.log_density
+    pooled = chains.reshape(-1, width)[: settings["n_samples"]]
     return SampleBelief(
-        samples=chains.reshape(-1, d)[: settings["n_samples"]],
-        chains=chains,
+        samples=pooled[:, :d],
+        chains=chains[..., :d],
+        betas=np.exp(pooled[:, d:]) if settings["infer_beta"] else None,
         log_density=densities,
         acceptance_rate=accepted / (per_chain * settings["thin"] * n_chains),
         feedback=tuple(feedback),
