@@ -1,11 +1,22 @@
 """rewardlearn: learn what people want from how they behave and what they say.
 
-The subpackages are importable as attributes: ``rewardlearn.envs``, ``rewardlearn.planning``,
-``rewardlearn.data`` and ``rewardlearn.metrics``. Importing rewardlearn loads only numpy and
-scipy; plotting, the command line and gymnasium load when first used.
+The subpackages are importable as attributes: ``envs``, ``planning``, ``data``, ``metrics``,
+``algorithms``, ``feedback``, ``inference``, ``humans`` and ``teaching``. Importing
+rewardlearn loads numpy and scipy only; plotting, the command line, gymnasium and torch load
+when first used.
 """
 
-from rewardlearn import algorithms, data, envs, metrics, planning, teaching
+from rewardlearn import (
+    algorithms,
+    data,
+    envs,
+    feedback,
+    humans,
+    inference,
+    metrics,
+    planning,
+    teaching,
+)
 from rewardlearn.exceptions import ConvergenceWarning
 
 __version__ = "0.1.0"
@@ -16,6 +27,9 @@ __all__ = [
     "algorithms",
     "data",
     "envs",
+    "feedback",
+    "humans",
+    "inference",
     "metrics",
     "planning",
     "teaching",

@@ -48,6 +48,12 @@ def _as_chosen(chosen, n_answers: int, n_options: int, name: str = "chosen") -> 
     return index.astype(np.int64)
 
 
+def _torch():
+    import torch
+
+    return torch
+
+
 _CHUNK = 262_144
 """Entries of ``(rows, m)`` margins computed at a time, about 2 MB, to stay in cache."""
 
@@ -140,6 +146,24 @@ class Choice(Feedback):
         """The same options with these answers."""
         return replace(self, chosen=chosen)
 
+    def torch_log_likelihood(self, returns):
+        """The same likelihood in torch, for rewards trained by gradient.
+
+        Args:
+            returns: ``(m, K)`` tensor of each option's return under the model being
+                trained (for example a neural reward summed along each option's trajectory).
+
+        Returns:
+            A scalar tensor, differentiable with respect to ``returns``.
+        """
+        torch = _torch()
+        utilities = self._torch_utilities(self.beta * returns)
+        chosen = torch.as_tensor(self._answered())
+        return torch.log_softmax(utilities, dim=-1).gather(1, chosen[:, None]).sum()
+
+    def _torch_utilities(self, scaled):
+        return scaled
+
 
 @dataclass(frozen=True, eq=False)
 class Comparison(Choice):
@@ -175,6 +199,16 @@ class Comparison(Choice):
         if self.model == "thurstone":
             return log_ndtr(x)
         return -np.logaddexp(0.0, -x)
+
+    def torch_log_likelihood(self, returns):
+        """The comparison likelihood in torch; ``returns`` is ``(m, 2)``."""
+        torch = _torch()
+        chosen = torch.as_tensor(self._answered())
+        margin = self.beta * (returns[:, 0] - returns[:, 1])
+        signed = torch.where(chosen == 0, margin, -margin)
+        if self.model == "thurstone":
+            return torch.special.log_ndtr(signed).sum()
+        return torch.nn.functional.logsigmoid(signed).sum()
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, m, 2)`` log-probability of preferring each trajectory."""
@@ -230,6 +264,11 @@ class WeakComparison(Choice):
         strict, single = super()._utilities(W)
         tie = np.log(self.tie) + strict.mean(axis=-1, keepdims=True)
         return np.concatenate([strict, tie], axis=-1), single
+
+    def _torch_utilities(self, scaled):
+        torch = _torch()
+        tie = np.log(self.tie) + scaled.mean(dim=-1, keepdim=True)
+        return torch.cat([scaled, tie], dim=-1)
 
 
 @dataclass(frozen=True, eq=False)
@@ -289,6 +328,19 @@ class Ranking(Choice):
         """Summed log-probability of the rankings, ``(n,)``."""
         total = self.log_likelihood_by_answer(np.atleast_2d(W)).sum(axis=1)
         return float(total[0]) if np.ndim(W) == 1 else total
+
+    def torch_log_likelihood(self, returns):
+        """The Plackett-Luce likelihood in torch; ``returns`` is ``(m, K)``."""
+        torch = _torch()
+        order = self._answered()
+        m, K = self.options.shape[:2]
+        position = np.full((m, K), K)
+        np.put_along_axis(position, order, np.arange(order.shape[1])[None], axis=1)
+        arrangement = torch.as_tensor(np.argsort(position, axis=1, kind="stable"))
+        arranged = (self.beta * returns).gather(1, arrangement)
+        remaining = torch.logcumsumexp(arranged.flip(-1), dim=-1).flip(-1)
+        k = order.shape[1]
+        return (arranged[:, :k] - remaining[:, :k]).sum()
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, m, C)`` over all C orders of length k (exponential in K: for checks)."""

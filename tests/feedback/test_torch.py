@@ -1,0 +1,41 @@
+import numpy as np
+import pytest
+import torch
+
+from rewardlearn.feedback import Choice, Comparison, Ranking, WeakComparison
+from rewardlearn.humans import BoltzmannTeacher
+
+
+@pytest.mark.parametrize("kind", ["choice", "bradley_terry", "thurstone", "weak", "ranking"])
+def test_torch_likelihood_equals_the_numpy_one(kind):
+    rng = np.random.default_rng(0)
+    options = rng.normal(size=(6, 3, 4))
+    if kind == "choice":
+        feedback = Choice(options, rng.integers(3, size=6), beta=1.7)
+    elif kind == "weak":
+        feedback = WeakComparison(options[:, :2], rng.integers(3, size=6), beta=1.7, tie=0.6)
+    elif kind == "ranking":
+        feedback = Ranking(options, [rng.permutation(3)[:2] for _ in range(6)], beta=1.7)
+    else:
+        feedback = Comparison(options[:, :2], rng.integers(2, size=6), beta=1.7, model=kind)
+    w = rng.normal(size=4)
+    returns = torch.as_tensor(feedback.options @ w, dtype=torch.float64)
+    assert float(feedback.torch_log_likelihood(returns)) == pytest.approx(
+        feedback.log_likelihood(w)
+    )
+
+
+def test_a_reward_trained_by_gradient_on_the_likelihood_recovers_the_weights():
+    rng = np.random.default_rng(1)
+    w = np.array([0.6, -0.8, 0.0])
+    answers = BoltzmannTeacher(w, rng=0).answer(Comparison(rng.normal(size=(500, 2, 3))))
+    reward = torch.nn.Linear(3, 1, bias=False, dtype=torch.float64)
+    optimiser = torch.optim.Adam(reward.parameters(), lr=0.05)
+    options = torch.as_tensor(answers.options)
+    for _ in range(300):
+        optimiser.zero_grad()
+        loss = -answers.torch_log_likelihood(reward(options)[..., 0])
+        loss.backward()
+        optimiser.step()
+    learned = reward.weight.detach().numpy()[0]
+    assert learned @ w / np.linalg.norm(learned) > 0.95
