@@ -15,9 +15,11 @@ from rewardlearn.feedback import (
     EStop,
     Improvement,
     InitialState,
+    MetaChoice,
     ProxyReward,
     Ranking,
     RewardPunish,
+    SampledDemonstration,
     StateActionDemonstration,
     WeakComparison,
 )
@@ -51,6 +53,10 @@ def make(kind, rng, m, K, d):
         return RewardPunish(options[:, 0], options[0, 1], rng.random(m) < 0.5, beta=beta)
     if kind == "credit":
         return CreditAssignment(rng.normal(size=(K + 3, d)), 1, 3, beta=beta)
+    if kind == "meta":
+        return MetaChoice(options[0], int(rng.integers(K)), beta=beta)
+    if kind == "sampled_demonstration":
+        return SampledDemonstration(options[:, 0], rng.normal(size=(4, d)), beta=beta)
     mdp, demos = small_world()
     if kind == "demonstration":
         return Demonstration(mdp, demos, beta=beta)
@@ -67,7 +73,7 @@ def make(kind, rng, m, K, d):
 KINDS = [
     "choice", "bradley_terry", "thurstone", "weak", "ranking", "demonstration", "state_action",
     "improvement", "correction", "estop", "reward_punish", "credit", "initial_state", "proxy",
-    "critique",
+    "critique", "meta", "sampled_demonstration",
 ]  # fmt: skip
 
 
@@ -216,3 +222,20 @@ def test_critique_marks():
     bad = Critique(mdp, states, wrong, np.zeros(9, bool), beta=5.0)
     assert good.log_likelihood(w) > good.log_likelihood(-w)
     assert bad.log_likelihood(w) > bad.log_likelihood(-w)
+
+
+def test_sampled_demonstrations_approach_the_exact_choice_set():
+    # a world small enough to list every trajectory: the exact MaxEnt choice set
+    mdp = rl.envs.feature_gridworld(2, 2, gamma=1.0, horizon=2, rng=0)
+    mdp = mdp.replace(initial=0)
+    uniform = np.full((4, 5), 0.2)
+    many = rl.data.rollouts(mdp, uniform, 4000, rng=0)
+    features = rl.data.trajectory_features(mdp, many)
+    demo = many[0]
+    sampled = SampledDemonstration(features[0], features[1:])
+    w = mdp.true_weights
+    # 25 action sequences, drawn uniformly: the sampled normaliser is 4000/25 times the exact
+    exact = Demonstration(mdp, [demo]).log_likelihood(w)
+    assert sampled.log_likelihood(w) - np.log(1 / 4000) == pytest.approx(
+        exact - np.log(1 / 25), abs=0.15
+    )

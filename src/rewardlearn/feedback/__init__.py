@@ -19,8 +19,10 @@ from rewardlearn.feedback.grounded import (
     EStop,
     Improvement,
     InitialState,
+    MetaChoice,
     ProxyReward,
     RewardPunish,
+    SampledDemonstration,
 )
 from rewardlearn.feedback.io import FEEDBACK_SCHEMA_VERSION, load_feedback, save_feedback
 
@@ -36,9 +38,11 @@ __all__ = [
     "Feedback",
     "Improvement",
     "InitialState",
+    "MetaChoice",
     "ProxyReward",
     "Ranking",
     "RewardPunish",
+    "SampledDemonstration",
     "StateActionDemonstration",
     "WeakComparison",
     "action_counts",

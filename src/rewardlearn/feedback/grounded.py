@@ -12,6 +12,9 @@ implicitly chose among, and then is a Boltzmann choice over them (a
   a punishment the baseline.
 - :class:`CreditAssignment`: the segment of length k the person points to, among all
   segments of the robot's trajectory.
+- :class:`MetaChoice`: the kind of feedback chosen, among the trajectories each kind
+  grounds to.
+- :class:`SampledDemonstration`: a demonstration among sampled alternative trajectories.
 
 and, needing the planners because the grounding depends on the reward,
 
@@ -41,8 +44,10 @@ __all__ = [
     "EStop",
     "Improvement",
     "InitialState",
+    "MetaChoice",
     "ProxyReward",
     "RewardPunish",
+    "SampledDemonstration",
 ]
 
 
@@ -186,6 +191,46 @@ class CreditAssignment(_GroundedChoice):
         cumulative = np.concatenate([np.zeros((1, phi.shape[1])), np.cumsum(phi, axis=0)])
         windows = cumulative[length:] - cumulative[:-length]  # (T - length + 1, d)
         self.choice = Choice(windows[None], [start], beta=beta)
+
+
+class MetaChoice(_GroundedChoice):
+    """The choice of which kind of feedback to give is itself informative (Jeon et al. §4).
+
+    Each kind the person could have used grounds to the trajectory it would imply (an
+    E-stop to the stopped prefix, a demonstration to the demonstrated path, and so on);
+    choosing one kind over the others is then a choice among those trajectories.
+
+    Args:
+        groundings: ``(K, d)`` feature counts of the trajectory each kind of feedback grounds
+            to.
+        chosen: Index of the kind the person chose.
+        beta: Rationality.
+    """
+
+    def __init__(self, groundings, chosen: int, *, beta: float = 1.0) -> None:
+        options = as_float_array(groundings, "groundings", ndim=2)
+        self.choice = Choice(options[None], [chosen], beta=beta)
+
+
+class SampledDemonstration(_GroundedChoice):
+    """A demonstration chosen among a sample of alternative trajectories.
+
+    Where the set of all trajectories cannot be summed over (continuous or large worlds),
+    the choice set of :class:`~rewardlearn.feedback.Demonstration` is approximated by the
+    demonstration and sampled alternatives.
+
+    Args:
+        demonstrated: ``(m, d)`` feature counts of the demonstrations.
+        alternatives: ``(m, k, d)`` (or ``(k, d)``, shared) feature counts of alternatives.
+        beta: Rationality.
+    """
+
+    def __init__(self, demonstrated, alternatives, *, beta: float = 1.0) -> None:
+        shown = _features(demonstrated, "demonstrated")
+        others = as_float_array(alternatives, "alternatives", ndim=(2, 3))
+        others = np.broadcast_to(others, (len(shown), *others.shape[-2:]))
+        options = np.concatenate([shown[:, None, :], others], axis=1)
+        self.choice = Choice(options, np.zeros(len(shown), int), beta=beta)
 
 
 class InitialState(Feedback):
