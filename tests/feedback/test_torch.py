@@ -4,6 +4,7 @@ import torch
 
 from rewardlearn.feedback import Choice, Comparison, Ranking, WeakComparison
 from rewardlearn.humans import BoltzmannTeacher
+from rewardlearn.inference import torch_map
 
 
 @pytest.mark.parametrize("kind", ["choice", "bradley_terry", "thurstone", "weak", "ranking"])
@@ -30,12 +31,14 @@ def test_a_reward_trained_by_gradient_on_the_likelihood_recovers_the_weights():
     w = np.array([0.6, -0.8, 0.0])
     answers = BoltzmannTeacher(w, rng=0).answer(Comparison(rng.normal(size=(500, 2, 3))))
     reward = torch.nn.Linear(3, 1, bias=False, dtype=torch.float64)
-    optimiser = torch.optim.Adam(reward.parameters(), lr=0.05)
-    options = torch.as_tensor(answers.options)
-    for _ in range(300):
-        optimiser.zero_grad()
-        loss = -answers.torch_log_likelihood(reward(options)[..., 0])
-        loss.backward()
-        optimiser.step()
+    reward, value = torch_map(answers, reward, steps=300, lr=0.05)
     learned = reward.weight.detach().numpy()[0]
     assert learned @ w / np.linalg.norm(learned) > 0.95
+    # the linear optimum is the MAP of the numpy likelihood under a flat prior
+    assert value == pytest.approx(answers.log_likelihood(learned), rel=1e-9)
+    mlp = torch.nn.Sequential(
+        torch.nn.Linear(3, 16, dtype=torch.float64), torch.nn.Tanh(),
+        torch.nn.Linear(16, 1, dtype=torch.float64),
+    )  # fmt: skip
+    _, neural_value = torch_map(answers, mlp, steps=300, lr=0.01)
+    assert neural_value > answers.log_likelihood(np.zeros(3))  # better than indifference

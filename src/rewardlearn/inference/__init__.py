@@ -9,7 +9,7 @@ from rewardlearn.inference.belief import (
     posterior,
     unit_sphere,
 )
-from rewardlearn.inference.mode import Laplace, Mode, laplace, map_estimate
+from rewardlearn.inference.mode import Laplace, Mode, laplace, map_estimate, torch_map
 
 __all__ = [
     "GaussianPrior",
@@ -22,5 +22,6 @@ __all__ = [
     "map_estimate",
     "mh",
     "posterior",
+    "torch_map",
     "unit_sphere",
 ]

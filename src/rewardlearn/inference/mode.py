@@ -15,7 +15,7 @@ import scipy.optimize
 from rewardlearn.feedback.base import Feedback
 from rewardlearn.inference.belief import GaussianPrior, SpherePrior, unit_sphere
 
-__all__ = ["Laplace", "Mode", "laplace", "map_estimate"]
+__all__ = ["Laplace", "Mode", "laplace", "map_estimate", "torch_map"]
 
 
 class Mode(NamedTuple):
@@ -113,3 +113,37 @@ def laplace(feedback, prior: GaussianPrior, *, step: float = 1e-4) -> Laplace:
     hessian = (f[0] - f[1] - f[2] + f[3]) / (4 * step**2)
     covariance = np.linalg.inv(-0.5 * (hessian + hessian.T))
     return Laplace(mode.weights, covariance)
+
+
+def torch_map(feedback, model, *, steps: int = 500, lr: float = 0.01, weight_decay: float = 0.0):
+    """Fit a torch reward model to choice-type feedback by maximising the same likelihood.
+
+    Args:
+        feedback: Choice-type feedback item(s) (:class:`~rewardlearn.feedback.Choice` and
+            its kinds), whose options are feature counts.
+        model: A ``torch.nn.Module`` mapping option features ``(..., d)`` to ``(..., 1)``
+            returns, e.g. a linear layer or an MLP.
+        steps: Adam steps.
+        lr: Learning rate.
+        weight_decay: L2 penalty on the parameters (a Gaussian prior).
+
+    Returns:
+        The trained model (trained in place) and the final log-likelihood.
+    """
+    import torch
+
+    items = _items(feedback)
+    if not all(hasattr(item, "torch_log_likelihood") for item in items):
+        raise TypeError("feedback: torch_map needs choice-type feedback with option features")
+    options = [torch.as_tensor(item.options) for item in items]
+    optimiser = torch.optim.Adam(model.parameters(), lr=lr, weight_decay=weight_decay)
+    total = None
+    for _ in range(steps):
+        optimiser.zero_grad()
+        total = sum(
+            item.torch_log_likelihood(model(x)[..., 0])
+            for item, x in zip(items, options, strict=True)
+        )
+        (-total).backward()
+        optimiser.step()
+    return model, total.item()
