@@ -137,13 +137,14 @@ def torch_map(feedback, model, *, steps: int = 500, lr: float = 0.01, weight_dec
         raise TypeError("feedback: torch_map needs choice-type feedback with option features")
     options = [torch.as_tensor(item.options) for item in items]
     optimiser = torch.optim.Adam(model.parameters(), lr=lr, weight_decay=weight_decay)
-    total = None
+
+    def log_likelihood():
+        pairs = zip(items, options, strict=True)
+        return sum(item.torch_log_likelihood(model(x)[..., 0]) for item, x in pairs)
+
     for _ in range(steps):
         optimiser.zero_grad()
-        total = sum(
-            item.torch_log_likelihood(model(x)[..., 0])
-            for item, x in zip(items, options, strict=True)
-        )
-        (-total).backward()
+        (-log_likelihood()).backward()
         optimiser.step()
-    return model, total.item()
+    with torch.no_grad():
+        return model, float(log_likelihood())
