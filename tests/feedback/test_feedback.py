@@ -183,10 +183,10 @@ def test_estop_grounds_to_prefixes_that_stay_put():
     stop = EStop(phi, 1)
     np.testing.assert_allclose(
         stop.choice.options[0],
-        [[3.0, 0.0], [1.0, 2.0], [3.0, 1.0], [3.0, 1.0]],  # stop at 0, 1, 2; never stopped
+        [[3.0, 0.0], [1.0, 2.0], [3.0, 1.0]],  # stop at 0, stop at 1, never stopped
     )
     assert stop.choice.chosen[0] == 1
-    assert EStop(phi, None).choice.chosen[0] == 3
+    assert EStop(phi, None).choice.chosen[0] == EStop(phi, 2).choice.chosen[0] == 2
     with pytest.raises(ValueError, match=r"stop: expected a step in \[0, 3\)"):
         EStop(phi, 3)
 
@@ -210,6 +210,14 @@ def test_initial_state_prefers_valuable_starts_and_proxy_reward_recovers_the_des
     proxies = np.stack([w, -w, np.roll(w, 1)])
     chosen = ProxyReward(mdp, proxies, 0, beta=5.0)
     assert chosen.log_likelihood(w) > chosen.log_likelihood(-w)
+
+
+def test_planning_based_feedback_needs_a_discounted_world():
+    finite = rl.envs.random_mdp(6, 3, 3, gamma=0.9, horizon=4, rng=0)
+    with pytest.raises(ValueError, match="Critique uses Q\\* of a discounted"):
+        Critique(finite, [0], [0], [True])
+    with pytest.raises(ValueError, match="InitialState uses V\\* of a discounted"):
+        InitialState(finite, [0])
 
 
 def test_critique_marks():

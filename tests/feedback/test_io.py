@@ -25,7 +25,7 @@ def items():
         WeakComparison(rng.normal(size=(2, 2, 3)), [2, 0], tie=0.4),
         Choice(rng.normal(size=(1, 4, 3)), [3]),
         Ranking(rng.normal(size=(2, 4, 3)), [[1, 0], [3, 2]]),
-        Demonstration(mdp, demos, beta=3.0),
+        Demonstration(mdp, demos, beta=3.0, horizon=6),
     ]
 
 
@@ -86,3 +86,14 @@ def test_header_checks_and_atomic_writes(tmp_path, monkeypatch):
     with pytest.raises(OSError, match="disk full"):
         save_feedback(path, feedback)
     assert path.read_text() == before
+
+
+def test_a_trajectory_without_actions_is_named(tmp_path):
+    mdp, _ = items()
+    path = tmp_path / "bad.jsonl"
+    record = {"type": "Demonstration", "trajectories": [{"states": [0, 1]}]}
+    path.write_text(
+        json.dumps({"format": "rewardlearn.feedback", "version": 1}) + "\n" + json.dumps(record)
+    )
+    with pytest.raises(ValueError, match="line 2: missing field 'actions'"):
+        load_feedback(path, mdp=mdp)

@@ -42,3 +42,12 @@ def test_a_reward_trained_by_gradient_on_the_likelihood_recovers_the_weights():
     )  # fmt: skip
     _, neural_value = torch_map(answers, mlp, steps=300, lr=0.01)
     assert neural_value > answers.log_likelihood(np.zeros(3))  # better than indifference
+
+
+def test_torch_map_follows_the_models_precision():
+    rng = np.random.default_rng(2)
+    answers = BoltzmannTeacher(np.array([1.0, 0.0]), rng=0).answer(
+        Comparison(rng.normal(size=(50, 2, 2)))
+    )
+    model, value = torch_map(answers, torch.nn.Linear(2, 1), steps=50, lr=0.05)  # float32
+    assert np.isfinite(value) and model.weight.dtype == torch.float32

@@ -115,3 +115,27 @@ def test_rationality_of_each_source_can_be_inferred():
     more = BoltzmannTeacher(w, beta=2.0, rng=3).answer(Comparison(rng.normal(size=(100, 2, 3))))
     assert belief.update(more, rng=1).betas.shape == (4000, 3)
     assert posterior(careful, n_samples=10, burn_in=1, rng=0).betas is None
+
+
+def test_teachers_rank_by_plackett_luce():
+    rng = np.random.default_rng(5)
+    options = rng.normal(size=(3, 2))
+    w = np.array([1.0, 0.5])
+    best = PerfectTeacher(w).answer(rl.feedback.Ranking(np.stack([options] * 4)))
+    np.testing.assert_array_equal(best.chosen, np.tile(np.argsort(-(options @ w)), (4, 1)))
+    many = BoltzmannTeacher(w, beta=1.0, rng=0).answer(
+        rl.feedback.Ranking(np.stack([options] * 30_000))
+    )
+    counts = {}
+    for order in map(tuple, many.chosen):
+        counts[order] = counts.get(order, 0) + 1
+    exact = rl.feedback.Ranking(options[None]).choice_log_probabilities(w)[0, 0]
+    orders = list(__import__("itertools").permutations(range(3)))
+    observed = np.array([counts.get(o, 0) for o in orders]) / 30_000
+    np.testing.assert_allclose(observed, np.exp(exact), atol=0.01)
+
+
+def test_a_wide_gaussian_prior_is_explored_in_its_own_units():
+    flat = Comparison(np.array([[[0.0, 0.0, 0.0], [1e-6, 0.0, 0.0]]]), [0])
+    belief = posterior(flat, gaussian(3, 1000.0), n_samples=8000, burn_in=1000, rng=1)
+    np.testing.assert_allclose(belief.samples.std(axis=0), 1000.0, rtol=0.2)

@@ -23,7 +23,7 @@ COMPARISON_MODELS = ("bradley_terry", "thurstone")
 
 
 def _as_options(options, n_options: int | None = None) -> np.ndarray:
-    array = as_float_array(options, "options", ndim=(2, 3))
+    array = as_float_array(options, "options", ndim=(2, 3)).copy()  # never a view of the caller's
     array = array[None] if array.ndim == 2 else array
     if n_options is not None and array.shape[1] != n_options:
         raise ValueError(
@@ -257,6 +257,10 @@ class WeakComparison(Choice):
 
     def __post_init__(self) -> None:
         super().__post_init__()
+        try:
+            object.__setattr__(self, "tie", float(self.tie))
+        except (TypeError, ValueError):
+            raise ValueError(f"tie: expected a positive number, got {self.tie!r}") from None
         if not (np.isfinite(self.tie) and self.tie > 0):
             raise ValueError(f"tie: expected a positive tie propensity, got {self.tie}")
 

@@ -125,8 +125,9 @@ class Correction(_GroundedChoice):
 class EStop(_GroundedChoice):
     """An emergency stop at step t, chosen among stopping at any step or not at all.
 
-    Stopping after step t grounds to the trajectory's first t + 1 steps followed by staying
-    where it was for the remaining steps; not stopping grounds to the whole trajectory.
+    Stopping after step t < T - 1 grounds to the trajectory's first t + 1 steps followed by
+    staying where it was for the remaining steps; not stopping (or stopping at the last
+    step, which is the same) grounds to the whole trajectory.
 
     Args:
         step_features: ``(T, d)`` features of each step of the robot's trajectory.
@@ -142,9 +143,9 @@ class EStop(_GroundedChoice):
             raise ValueError(f"stop: expected a step in [0, {T}), got {stop}")
         prefix = np.cumsum(phi, axis=0)  # (T, d): steps 0..t
         remaining = (T - 1 - np.arange(T))[:, None]
-        stopped = prefix + remaining * phi  # stay in the state reached at step t
-        options = np.concatenate([stopped, prefix[-1:]])  # the last option: never stopped
-        self.choice = Choice(options[None], [T if stop is None else stop], beta=beta)
+        options = prefix + remaining * phi  # stay in the state reached at step t
+        # the last option, stopping at T - 1, is the whole trajectory: never stopped
+        self.choice = Choice(options[None], [T - 1 if stop is None else stop], beta=beta)
 
 
 class RewardPunish(_GroundedChoice):
@@ -244,6 +245,8 @@ class InitialState(Feedback):
     """
 
     def __init__(self, mdp: TabularMDP, chosen, *, candidates=None, beta: float = 1.0) -> None:
+        if mdp.horizon is not None:
+            raise ValueError("mdp: InitialState uses V* of a discounted (infinite-horizon) MDP")
         self.mdp = mdp
         self.candidates = (
             np.arange(mdp.n_states) if candidates is None else np.unique(np.asarray(candidates))
@@ -314,6 +317,10 @@ class Critique(Feedback):
     """
 
     def __init__(self, mdp: TabularMDP, states, actions, good, *, beta: float = 1.0) -> None:
+        if mdp.horizon is not None:
+            raise ValueError("mdp: Critique uses Q* of a discounted (infinite-horizon) MDP")
+        if not (np.isfinite(beta) and beta > 0):
+            raise ValueError(f"beta: expected a positive rationality, got {beta}")
         self.mdp = mdp
         self.states = np.atleast_1d(np.asarray(states, dtype=np.int64))
         self.actions = np.atleast_1d(np.asarray(actions, dtype=np.int64))

@@ -43,7 +43,12 @@ def _record(item: Feedback) -> dict:
         trajectories = [
             {"states": t.states.tolist(), "actions": t.actions.tolist()} for t in item.trajectories
         ]
-        return {"type": name, "trajectories": trajectories, "beta": item.beta}
+        record = {"type": name, "trajectories": trajectories, "beta": item.beta}
+        if name == "Demonstration":
+            record["horizon"] = item.horizon
+        else:
+            record["tol"] = item.tol
+        return record
     raise TypeError(f"feedback: saving {name} is not supported")
 
 
@@ -85,7 +90,12 @@ def _build(record, mdp: TabularMDP | None, where: str) -> Feedback:
             Trajectory(np.asarray(t["states"]), np.asarray(t["actions"]))
             for t in record["trajectories"]
         ]
-        return _DEMONSTRATIONS[name](mdp, trajectories, beta=record.get("beta", 1.0))
+        options = {"beta": record.get("beta", 1.0)}
+        if name == "Demonstration" and record.get("horizon") is not None:
+            options["horizon"] = record["horizon"]
+        if name == "StateActionDemonstration" and "tol" in record:
+            options["tol"] = record["tol"]
+        return _DEMONSTRATIONS[name](mdp, trajectories, **options)
     known = sorted({*_CHOICES, *_DEMONSTRATIONS})
     raise ValueError(f"{where}: unknown feedback type {name!r} (known: {', '.join(known)})")
 
@@ -123,6 +133,8 @@ def load_feedback(path: str | os.PathLike, mdp: TabularMDP | None = None) -> lis
             raise ValueError(f"{where}: not JSON ({error})") from None
         try:
             items.append(_build(record, mdp, where))
+        except KeyError as error:
+            raise ValueError(f"{where}: missing field {error}") from None
         except (TypeError, ValueError) as error:
             message = str(error)
             raise ValueError(

@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 
 from rewardlearn._validation import as_float_array, as_rng
-from rewardlearn.feedback.choices import Choice
+from rewardlearn.feedback.choices import Choice, Ranking
 
 __all__ = ["BoltzmannTeacher", "PerfectTeacher"]
 
@@ -40,8 +40,20 @@ class BoltzmannTeacher:
             )
         return replace(query, chosen=None, beta=self.beta).choice_log_probabilities(self.weights)[0]
 
+    def _rank(self, query: Ranking, noise: np.ndarray) -> Ranking:
+        """Orders by ``beta r_w + noise``; with Gumbel noise this samples Plackett-Luce."""
+        utilities = self.beta * query.options @ self.weights + noise  # (m, K)
+        k = query.options.shape[1] if query.chosen is None else query.chosen.shape[1]
+        return replace(query, chosen=np.argsort(-utilities, axis=1, kind="stable")[:, :k])
+
     def answer(self, query: Choice) -> Choice:
-        """The query answered: each option drawn with probability ``softmax(beta r_w)``."""
+        """The query answered: each option drawn with probability ``softmax(beta r_w)``.
+
+        Rankings are drawn from the Plackett-Luce model by ordering Gumbel-perturbed
+        utilities (Yellott 1977), which gives the same law as a chain of Luce choices.
+        """
+        if isinstance(query, Ranking):
+            return self._rank(query, self.rng.gumbel(size=query.options.shape[:2]))
         log_probabilities = self._log_probabilities(query)  # (m, C)
         probabilities = np.exp(log_probabilities)
         cumulative = np.cumsum(probabilities, axis=1)
@@ -57,5 +69,7 @@ class PerfectTeacher(BoltzmannTeacher):
         super().__init__(weights, beta=1.0)
 
     def answer(self, query: Choice) -> Choice:
-        """The query answered with the most probable option."""
+        """The query answered with the most probable option (the best order for rankings)."""
+        if isinstance(query, Ranking):
+            return self._rank(query, np.zeros(query.options.shape[:2]))
         return replace(query, chosen=self._log_probabilities(query).argmax(axis=1))

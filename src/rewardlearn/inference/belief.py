@@ -57,8 +57,13 @@ class GaussianPrior(NamedTuple):
         return self.scale * rng.standard_normal((n, self.d))
 
     def proposal(self):
-        """Gaussian random walk scaled by the prior's scale."""
-        return mh.gaussian_proposal
+        """Gaussian random walk whose step is measured in units of the prior's scale."""
+        scale = self.scale
+
+        def move(rng: np.random.Generator, position: np.ndarray, step_size: np.ndarray):
+            return mh.gaussian_proposal(rng, position, scale * step_size)
+
+        return move
 
 
 def unit_sphere(d: int) -> SpherePrior:
@@ -171,6 +176,8 @@ class SampleBelief:
     def update(self, more_feedback, *, burn_in: int | None = None, rng=None) -> SampleBelief:
         """The belief after more feedback, continuing each chain from its last position."""
         more = [more_feedback] if isinstance(more_feedback, Feedback) else list(more_feedback)
+        if any(item.n_features != self.prior.d for item in more):
+            raise ValueError(f"more_feedback: every item must have {self.prior.d} features")
         settings = dict(self.settings)
         settings["burn_in"] = max(settings["burn_in"] // 5, 1) if burn_in is None else burn_in
         start = self._state.position

@@ -135,7 +135,8 @@ def torch_map(feedback, model, *, steps: int = 500, lr: float = 0.01, weight_dec
     items = _items(feedback)
     if not all(hasattr(item, "torch_log_likelihood") for item in items):
         raise TypeError("feedback: torch_map needs choice-type feedback with option features")
-    options = [torch.as_tensor(item.options) for item in items]
+    dtype = next(model.parameters()).dtype
+    options = [torch.as_tensor(item.options, dtype=dtype) for item in items]
     optimiser = torch.optim.Adam(model.parameters(), lr=lr, weight_decay=weight_decay)
 
     def log_likelihood():
