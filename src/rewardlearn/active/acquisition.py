@@ -1,0 +1,203 @@
+"""Acquisition functions: how much a query would tell about the reward, for a whole pool.
+
+Every function scores a pool of unanswered queries (any choice-type feedback from
+:mod:`rewardlearn.feedback` with m queries: pairs, K-way choices, weak comparisons,
+rankings) against posterior samples ``W`` ``(n, d)`` and returns ``(m,)`` scores, higher is
+better. The answer model is the query's own: ``P_w(c) = exp(q.choice_log_probabilities(w))``.
+
+- ``mutual_information``: ``I(c; w) = H(Pbar) - E_w H(P_w)`` (Houlsby et al. 2011; Biyik et al.
+  CoRL 2019), in nats or bits.
+- ``max_entropy``: ``H(Pbar)``, the uncertainty of the predicted answer.
+- ``volume_removal``: the expected volume removed under the softmax answer model,
+  ``1 - sum_c Pbar(c)^2`` (Biyik & Sadigh 2018), maximised. It favours near-identical options.
+- ``volume_removal_rss17``: the form of Sadigh et al. (RSS 2017) for pairs,
+  ``min(sum_w 1 - exp(-relu(beta psi . w)), sum_w 1 - exp(-relu(-beta psi . w)))`` with
+  ``psi = Phi_A - Phi_B``.
+- ``disagreement``: ``E_w |P_w - Pbar|^2``, how much the samples disagree on the answer.
+- ``regret``: the largest loss, over samples, of acting on the option the posterior mean
+  prefers (the maximum-regret idea of Wilde, Kulic & Smith 2020).
+- ``thompson``: draw two samples and score how differently they would answer (total
+  variation), so that queries separate plausible hypotheses.
+- ``random``: uniform scores, the baseline.
+
+Large pools are scored in chunks of queries, so memory stays bounded.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+import numpy as np
+
+from rewardlearn._validation import as_float_array, as_rng
+from rewardlearn.feedback.choices import Choice, Comparison
+
+__all__ = [
+    "ACQUISITIONS",
+    "disagreement",
+    "max_entropy",
+    "mutual_information",
+    "random",
+    "regret",
+    "thompson",
+    "volume_removal",
+    "volume_removal_rss17",
+]
+
+_CHUNK = 4_000_000
+"""Entries of ``(n, queries, answers)`` probabilities held at once (32 MB)."""
+_CACHE_CHUNK = 262_144
+"""Entries per block on the fast pairwise path, sized to stay in cache (2 MB)."""
+
+
+def _samples(W, query: Choice) -> np.ndarray:
+    weights = as_float_array(W, "W", ndim=2)
+    if weights.shape[1] != query.n_features:
+        raise ValueError(
+            f"W: expected samples with {query.n_features} weights, got shape {weights.shape}"
+        )
+    return weights
+
+
+def _chunks(query: Choice, n: int, answers: int, *, elements: int = _CHUNK):
+    """Slices of the pool such that ``n * chunk * answers`` stays near ``elements``."""
+    width = max(1, elements // max(n * answers, 1))
+    for start in range(0, query.n_answers, width):
+        yield slice(start, min(start + width, query.n_answers))
+
+
+def _answer_probabilities(query: Choice, W: np.ndarray):
+    """Yield ``(slice, P)`` with ``P`` ``(n, chunk, C)`` answer probabilities per sample."""
+    C = query.options.shape[1] + query.extra_choices
+    for part in _chunks(query, len(W), C):
+        piece = replace(query, options=query.options[part], chosen=None)
+        yield part, np.exp(piece.choice_log_probabilities(W))
+
+
+def _entropy(p: np.ndarray, axis: int = -1) -> np.ndarray:
+    """Shannon entropy in nats, with 0 log 0 = 0."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        terms = np.where(p > 0, p * np.log(p), 0.0)
+    return -terms.sum(axis=axis)
+
+
+def _binary_terms(margins: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mean over samples of ``P(first)`` and of the binary entropy, for BT margins ``(n, k)``.
+
+    With ``a = |x|``, ``q = sigmoid(a)``: ``H(sigmoid(x)) = -log q + (1 - q) a`` and
+    ``sigmoid(x) = q`` or ``1 - q`` by the sign of x; computed in place, stably.
+    """
+    a = np.abs(margins)
+    q = np.exp(-a)
+    q += 1.0
+    np.reciprocal(q, out=q)
+    entropy = np.log(q)
+    np.negative(entropy, out=entropy)
+    a *= 1.0 - q
+    entropy += a
+    p = np.where(margins >= 0, q, 1.0 - q)
+    return p.mean(axis=0), entropy.mean(axis=0)
+
+
+def mutual_information(query: Choice, W, *, bits: bool = False) -> np.ndarray:
+    """``I(answer; w) = H(Pbar) - mean_w H(P_w)`` for each query, ``(m,)``.
+
+    Args:
+        query: The pool of unanswered queries.
+        W: ``(n, d)`` posterior samples.
+        bits: Report in bits rather than nats.
+    """
+    W = _samples(W, query)
+    scores = np.empty(query.n_answers)
+    if type(query) is Comparison and query.model == "bradley_terry":
+        difference = query.beta * (query.options[:, 0] - query.options[:, 1])
+        for part in _chunks(query, len(W), 1, elements=_CACHE_CHUNK):
+            mean, entropy = _binary_terms(W @ difference[part].T)  # over (n, chunk)
+            scores[part] = _entropy(np.stack([mean, 1 - mean], axis=-1)) - entropy
+    else:
+        for part, P in _answer_probabilities(query, W):
+            scores[part] = _entropy(P.mean(axis=0)) - _entropy(P).mean(axis=0)
+    scores = np.maximum(scores, 0.0)  # rounding can leave -1e-16
+    return scores / np.log(2.0) if bits else scores
+
+
+def max_entropy(query: Choice, W) -> np.ndarray:
+    """Entropy of the predicted answer ``H(Pbar)`` (nats), ``(m,)``."""
+    W = _samples(W, query)
+    scores = np.empty(query.n_answers)
+    for part, P in _answer_probabilities(query, W):
+        scores[part] = _entropy(P.mean(axis=0))
+    return scores
+
+
+def volume_removal(query: Choice, W) -> np.ndarray:
+    """Expected volume removed under the softmax model, ``1 - sum_c Pbar(c)^2``, ``(m,)``."""
+    W = _samples(W, query)
+    scores = np.empty(query.n_answers)
+    for part, P in _answer_probabilities(query, W):
+        scores[part] = 1.0 - np.sum(P.mean(axis=0) ** 2, axis=-1)
+    return scores
+
+
+def volume_removal_rss17(query: Choice, W) -> np.ndarray:
+    """Sadigh et al. (2017)'s volume removal for pairs, ``(m,)``; 0 for identical options."""
+    if query.options.shape[1] != 2:
+        raise ValueError("query: volume_removal_rss17 is defined for pairwise queries")
+    W = _samples(W, query)
+    psi = query.beta * (query.options[:, 0] - query.options[:, 1])
+    scores = np.empty(query.n_answers)
+    for part in _chunks(query, len(W), 2):
+        projection = W @ psi[part].T  # (n, chunk)
+        first = np.sum(1.0 - np.exp(-np.maximum(projection, 0.0)), axis=0)
+        second = np.sum(1.0 - np.exp(-np.maximum(-projection, 0.0)), axis=0)
+        scores[part] = np.minimum(first, second)
+    return scores
+
+
+def disagreement(query: Choice, W) -> np.ndarray:
+    """``E_w sum_c (P_w(c) - Pbar(c))^2``: the spread of predicted answers, ``(m,)``."""
+    W = _samples(W, query)
+    scores = np.empty(query.n_answers)
+    for part, P in _answer_probabilities(query, W):
+        scores[part] = np.mean(np.sum((P - P.mean(axis=0)) ** 2, axis=-1), axis=0)
+    return scores
+
+
+def regret(query: Choice, W) -> np.ndarray:
+    """Max over samples of the regret of taking the option the posterior mean prefers."""
+    W = _samples(W, query)
+    returns = np.einsum("nd,mkd->nmk", W, query.options)  # (n, m, K)
+    preferred = np.argmax(query.options @ W.mean(axis=0), axis=1)  # (m,)
+    taken = np.take_along_axis(returns, preferred[None, :, None], axis=2)[..., 0]
+    return np.max(returns.max(axis=2) - taken, axis=0)
+
+
+def thompson(query: Choice, W, *, rng=None) -> np.ndarray:
+    """Total variation between the answers two random samples predict, ``(m,)``."""
+    W = _samples(W, query)
+    generator = as_rng(rng)
+    pair = W[generator.choice(len(W), size=2, replace=len(W) < 2)]
+    scores = np.empty(query.n_answers)
+    for part, P in _answer_probabilities(query, pair):
+        scores[part] = 0.5 * np.abs(P[0] - P[1]).sum(axis=-1)
+    return scores
+
+
+def random(query: Choice, W, *, rng=None) -> np.ndarray:
+    """Uniform random scores: the baseline that ignores the belief."""
+    _samples(W, query)
+    return as_rng(rng).random(query.n_answers)
+
+
+ACQUISITIONS: dict[str, Callable[..., np.ndarray]] = {
+    "mutual_information": mutual_information,
+    "volume_removal": volume_removal,
+    "volume_removal_rss17": volume_removal_rss17,
+    "disagreement": disagreement,
+    "regret": regret,
+    "thompson": thompson,
+    "max_entropy": max_entropy,
+    "random": random,
+}
+"""The acquisition functions by the names the command line accepts."""
