@@ -1,6 +1,7 @@
 """Environments: tabular MDPs, grid worlds, random MDPs and the registry of named worlds."""
 
 from rewardlearn.envs.checks import check_mdp
+from rewardlearn.envs.driver import DriverTask, driver_features, driver_states
 from rewardlearn.envs.gridworld import (
     ACTION_NAMES,
     DEFAULT_LAVA_LAYOUT,
@@ -16,10 +17,13 @@ from rewardlearn.envs.registry import EnvSpec, make, register, registered, spec
 __all__ = [
     "ACTION_NAMES",
     "DEFAULT_LAVA_LAYOUT",
+    "DriverTask",
     "EnvSpec",
     "TabularEnv",
     "TabularMDP",
     "check_mdp",
+    "driver_features",
+    "driver_states",
     "feature_gridworld",
     "grid_transitions",
     "gridworld_from_layout",

@@ -1,0 +1,145 @@
+"""The Driver task of preference-based reward learning, many control sequences at once.
+
+After Sadigh et al. (RSS 2017) and Biyik et al. (CoRL 2019).
+
+A car with state (x, y, heading, speed) follows, with dt = 0.1 and Euler steps,
+
+    x' = v cos(theta),  y' = v sin(theta),  theta' = v u_steer,  v' = u_acc - v,
+
+for 50 steps, with its controls held over 5 intervals of 10 steps (10 numbers in [-1, 1]:
+steer and acceleration per interval). Three lanes run along x in {-0.17, 0, 0.17}; the robot
+starts at (0, -0.3, pi/2, 0.4) and a scripted car drives straight up the right lane from
+(0.17, 0, pi/2, 0.41) at constant speed. A trajectory's features are time averages of lane
+keeping ``exp(-30 min_c (x - c)^2)``, speed ``(v - 1)^2``, heading ``sin(theta)`` and
+collision ``exp(-(7 dx^2 + 3 dy^2))`` with the other car, each divided by a fixed
+normaliser (its largest magnitude over 10,000 random control sequences, seed 0), so that
+features lie in about [-1, 1].
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+
+from rewardlearn._validation import as_float_array, as_rng, check_positive_int
+
+__all__ = [
+    "DRIVER_FEATURES",
+    "DriverTask",
+    "driver_features",
+    "driver_normalisers",
+    "driver_states",
+]
+
+DT = 0.1
+STEPS = 50
+INTERVALS = 5
+LANES = np.array([-0.17, 0.0, 0.17])
+ROBOT_START = np.array([0.0, -0.3, np.pi / 2, 0.4])
+OTHER_START = np.array([0.17, 0.0, np.pi / 2, 0.41])
+DRIVER_FEATURES = ("lane keeping", "speed", "heading", "collision")
+
+
+def driver_states(controls) -> np.ndarray:
+    """Simulate the robot car for a batch of control sequences.
+
+    Args:
+        controls: ``(n, 10)`` (or ``(10,)``): steer and acceleration for each of the 5
+            intervals, interleaved ``(steer_0, acc_0, steer_1, acc_1, ...)``, in [-1, 1].
+
+    Returns:
+        ``(n, 51, 4)`` states (x, y, heading, speed), the start included.
+    """
+    u = as_float_array(controls, "controls", ndim=(1, 2))
+    u = u[None] if u.ndim == 1 else u
+    if u.shape[1] != 2 * INTERVALS:
+        raise ValueError(f"controls: expected {2 * INTERVALS} numbers per sequence, got {u.shape}")
+    if np.any(np.abs(u) > 1.0 + 1e-12):
+        raise ValueError("controls: every control must lie in [-1, 1]")
+    per_step = np.repeat(u.reshape(len(u), INTERVALS, 2), STEPS // INTERVALS, axis=1)
+    states = np.empty((len(u), STEPS + 1, 4))
+    states[:, 0] = ROBOT_START
+    for t in range(STEPS):  # a loop over time; every sequence advances together
+        x, y, theta, v = states[:, t].T
+        steer, acc = per_step[:, t].T
+        states[:, t + 1] = np.stack(
+            [x + DT * v * np.cos(theta), y + DT * v * np.sin(theta),
+             theta + DT * v * steer, v + DT * (acc - v)],
+            axis=1,
+        )  # fmt: skip
+    return states
+
+
+def _other_car() -> np.ndarray:
+    """``(51, 2)`` positions of the scripted car: straight up its lane at constant speed."""
+    t = np.arange(STEPS + 1)
+    return np.stack(
+        [np.full(STEPS + 1, OTHER_START[0]), OTHER_START[1] + DT * OTHER_START[3] * t], 1
+    )
+
+
+def _raw_features(states: np.ndarray) -> np.ndarray:
+    x, y, theta, v = np.moveaxis(states[:, 1:], -1, 0)  # the 50 states after each step
+    other = _other_car()[1:]
+    lane = np.exp(-30.0 * np.min((x[..., None] - LANES) ** 2, axis=-1))
+    dx, dy = x - other[:, 0], y - other[:, 1]
+    collision = np.exp(-(7.0 * dx**2 + 3.0 * dy**2))
+    return np.stack(
+        [lane.mean(axis=1), ((v - 1.0) ** 2).mean(axis=1), np.sin(theta).mean(axis=1),
+         collision.mean(axis=1)],
+        axis=1,
+    )  # fmt: skip
+
+
+@functools.cache
+def driver_normalisers() -> np.ndarray:
+    """Largest magnitude of each raw feature over 10,000 random control sequences (seed 0)."""
+    controls = np.random.default_rng(0).uniform(-1.0, 1.0, size=(10_000, 2 * INTERVALS))
+    normalisers = np.abs(_raw_features(driver_states(controls))).max(axis=0)
+    normalisers.setflags(write=False)
+    return normalisers
+
+
+def driver_features(states) -> np.ndarray:
+    """Normalised time-averaged features ``(n, 4)`` of robot trajectories ``(n, 51, 4)``."""
+    return _raw_features(as_float_array(states, "states", ndim=3)) / driver_normalisers()
+
+
+class DriverTask:
+    """Query domain for the Driver task: trajectories are control sequences.
+
+    Args:
+        rng: Seed or ``numpy.random.Generator`` for random controls.
+    """
+
+    n_features = len(DRIVER_FEATURES)
+    n_controls = 2 * INTERVALS
+
+    def __init__(self, rng=None) -> None:
+        self.rng = as_rng(rng)
+
+    def features(self, controls) -> np.ndarray:
+        """``(n, 4)`` normalised features of control sequences ``(n, 10)``."""
+        return driver_features(driver_states(controls))
+
+    def random_controls(self, n: int) -> np.ndarray:
+        """``(n, 10)`` controls uniform in [-1, 1]."""
+        return self.rng.uniform(-1.0, 1.0, size=(check_positive_int(n, "n"), self.n_controls))
+
+    def candidate_pairs(self, n_trajectories: int, n_pairs: int) -> np.ndarray:
+        """Features ``(n_pairs, 2, 4)`` of distinct pairs of random trajectories.
+
+        Never pairs a trajectory with itself; wrap the result in
+        ``rewardlearn.feedback.Comparison`` to get a pool of queries.
+
+        Args:
+            n_trajectories: Random control sequences to simulate.
+            n_pairs: Distinct pairs to draw from them.
+        """
+        features = self.features(self.random_controls(n_trajectories))
+        first, second = np.triu_indices(n_trajectories, k=1)
+        if n_pairs > len(first):
+            raise ValueError(f"n_pairs: at most {len(first)} distinct pairs of {n_trajectories}")
+        chosen = self.rng.choice(len(first), size=n_pairs, replace=False)
+        return np.stack([features[first[chosen]], features[second[chosen]]], axis=1)
