@@ -92,3 +92,19 @@ def test_learn_reads_a_feedback_file(tmp_path, capsys):
     assert (tmp_path / "marginals.png").exists()
     assert main(["learn", "--feedback", str(tmp_path / "missing.jsonl")]) == 2
     assert "missing.jsonl" in capsys.readouterr().err
+
+
+def test_active_experiment_writes_curves(tmp_path, capsys):
+    import csv
+
+    argv = ["experiment", "active", "--acquisition", "mutual_information,random",
+            "--queries", "4", "--seeds", "2", "--out", str(tmp_path)]  # fmt: skip
+    assert main(argv) == 0
+    with open(tmp_path / "alignment.csv", newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    assert len(rows) == 2 * 2 * 4
+    assert set(rows[0]) == {"acquisition", "seed", "queries", "alignment"}
+    assert all(-1.0 <= float(r["alignment"]) <= 1.0 for r in rows)
+    assert (tmp_path / "alignment.png").stat().st_size > 0
+    assert main(["experiment", "active", "--acquisition", "psychic", "--out", str(tmp_path)]) == 2
+    assert "unknown 'psychic'" in capsys.readouterr().err

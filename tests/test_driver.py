@@ -35,7 +35,7 @@ def test_candidate_pairs_are_distinct_and_controls_checked():
     pairs = task.candidate_pairs(40, 780)
     assert pairs.shape == (780, 2, 4)
     assert np.all(np.abs(pairs[:, 0] - pairs[:, 1]).sum(axis=1) > 0)
-    assert np.abs(pairs).max() <= 1.0 + 1e-12
+    assert np.all(pairs.std(axis=0) > 0.5)  # normalised to unit spread
     with pytest.raises(ValueError, match=r"controls: every control must lie in \[-1, 1\]"):
         rl.envs.driver_states(np.full(10, 2.0))
     with pytest.raises(ValueError, match="n_pairs: at most 6 distinct pairs of 4"):

@@ -63,6 +63,18 @@ def _parser() -> argparse.ArgumentParser:
         "--out", type=Path, default=Path("learn-output"), help="folder for the marginals plot"
     )
 
+    experiment = commands.add_parser("experiment", help="run a reproducible experiment")
+    kinds = experiment.add_subparsers(dest="experiment", required=True)
+    active = kinds.add_parser("active", help="alignment against queries for acquisition functions")
+    active.add_argument("--env", default="driver", choices=("driver",))
+    active.add_argument(
+        "--acquisition", default="mutual_information,volume_removal,volume_removal_rss17,random",
+        help="comma-separated acquisition functions",
+    )  # fmt: skip
+    active.add_argument("--queries", type=int, default=30)
+    active.add_argument("--seeds", type=int, default=10)
+    active.add_argument("--out", type=Path, default=Path("experiment-output"))
+
     commands.add_parser("envs", help="list the registered environments")
     return parser
 
@@ -85,6 +97,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _irl(arguments)
         if arguments.command == "learn":
             return _learn_posterior(arguments)
+        if arguments.command == "experiment":
+            return _experiment_active(arguments)
         return _demo(arguments)
     except (ValueError, ImportError, OSError) as error:
         print(f"rewardlearn {arguments.command}: {error}", file=sys.stderr)
@@ -146,6 +160,56 @@ def _learn_posterior(arguments: argparse.Namespace) -> int:
         ax.set_title(f"w[{i}]")
         ax.set_yticks([])
     console.print(f"wrote {plotting.save_figure(figure, arguments.out / 'marginals.png')}")
+    return 0
+
+
+def _experiment_active(arguments: argparse.Namespace) -> int:
+    _require_cli_extra()
+    import csv
+
+    from matplotlib.figure import Figure
+    from rich.console import Console
+
+    from rewardlearn import plotting
+    from rewardlearn.active.experiment import alignment_curves
+
+    names = [name.strip() for name in arguments.acquisition.split(",") if name.strip()]
+    if arguments.queries < 2 or arguments.seeds < 1:
+        raise ValueError("--queries must be at least 2 and --seeds at least 1")
+    console = Console()
+    with _progress(console) as progress:
+        task = progress.add_task(
+            "asking queries", total=len(names) * arguments.seeds * (arguments.queries - 1)
+        )
+        rows = alignment_curves(
+            names, env=arguments.env, queries=arguments.queries, seeds=arguments.seeds,
+            progress=lambda: progress.advance(task),
+        )  # fmt: skip
+    arguments.out.mkdir(parents=True, exist_ok=True)
+    table = arguments.out / "alignment.csv"
+    with open(table, "w", newline="", encoding="utf-8") as handle:
+        writer = csv.DictWriter(handle, fieldnames=["acquisition", "seed", "queries", "alignment"])
+        writer.writeheader()
+        writer.writerows(rows)
+    figure = Figure(figsize=(6.0, 4.0), layout="constrained")
+    ax = figure.add_subplot()
+    summary = []
+    for name in names:
+        mine = [r for r in rows if r["acquisition"] == name]
+        curve = np.array([r["alignment"] for r in mine]).reshape(arguments.seeds, -1)
+        mean = curve.mean(axis=0)
+        error = curve.std(axis=0, ddof=1) / np.sqrt(len(curve)) if len(curve) > 1 else 0 * mean
+        steps = np.arange(1, arguments.queries + 1)
+        ax.plot(steps, mean, label=name)
+        ax.fill_between(steps, mean - error, mean + error, alpha=0.2)
+        summary.append((name, f"{mean[-1]:.3f} +- {error[-1]:.3f}"))
+    ax.set_xlabel("queries")
+    ax.set_ylabel("alignment (mean cosine with the truth)")
+    ax.set_title(f"{arguments.env}: {arguments.seeds} seeds")
+    ax.legend()
+    picture = plotting.save_figure(figure, arguments.out / "alignment.png")
+    _print_table(console, f"alignment after {arguments.queries} queries (mean +- s.e.)", summary)
+    console.print(f"wrote {table}, {picture}")
     return 0
 
 

@@ -12,8 +12,8 @@ starts at (0, -0.3, pi/2, 0.4) and a scripted car drives straight up the right l
 (0.17, 0, pi/2, 0.41) at constant speed. A trajectory's features are time averages of lane
 keeping ``exp(-30 min_c (x - c)^2)``, speed ``(v - 1)^2``, heading ``sin(theta)`` and
 collision ``exp(-(7 dx^2 + 3 dy^2))`` with the other car, each divided by a fixed
-normaliser (its largest magnitude over 10,000 random control sequences, seed 0), so that
-features lie in about [-1, 1].
+normaliser: its standard deviation over 10,000 random control sequences (seed 0), so that
+the differences between trajectories, which a person compares, are of order one.
 """
 
 from __future__ import annotations
@@ -94,9 +94,9 @@ def _raw_features(states: np.ndarray) -> np.ndarray:
 
 @functools.cache
 def driver_normalisers() -> np.ndarray:
-    """Largest magnitude of each raw feature over 10,000 random control sequences (seed 0)."""
+    """Standard deviation of each raw feature over 10,000 random control sequences (seed 0)."""
     controls = np.random.default_rng(0).uniform(-1.0, 1.0, size=(10_000, 2 * INTERVALS))
-    normalisers = np.abs(_raw_features(driver_states(controls))).max(axis=0)
+    normalisers = _raw_features(driver_states(controls)).std(axis=0)
     normalisers.setflags(write=False)
     return normalisers
 
