@@ -11,10 +11,12 @@ from rewardlearn.active.acquisition import (
     volume_removal,
     volume_removal_rss17,
 )
+from rewardlearn.active.batch import BATCH_METHODS, select_batch
 from rewardlearn.active.selection import ActiveLearner, score, select
 
 __all__ = [
     "ACQUISITIONS",
+    "BATCH_METHODS",
     "ActiveLearner",
     "disagreement",
     "max_entropy",
@@ -23,6 +25,7 @@ __all__ = [
     "regret",
     "score",
     "select",
+    "select_batch",
     "thompson",
     "volume_removal",
     "volume_removal_rss17",
