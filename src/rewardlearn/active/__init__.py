@@ -12,15 +12,20 @@ from rewardlearn.active.acquisition import (
     volume_removal_rss17,
 )
 from rewardlearn.active.batch import BATCH_METHODS, select_batch
+from rewardlearn.active.continuous import optimise_pair
 from rewardlearn.active.selection import ActiveLearner, score, select
+from rewardlearn.active.state_queries import StateRisk, active_var
 
 __all__ = [
     "ACQUISITIONS",
     "BATCH_METHODS",
     "ActiveLearner",
+    "StateRisk",
+    "active_var",
     "disagreement",
     "max_entropy",
     "mutual_information",
+    "optimise_pair",
     "random",
     "regret",
     "score",

@@ -1,0 +1,48 @@
+"""Asking for a demonstration where the robot is most at risk (ActiveVaR).
+
+Brown, Cui & Niekum (CoRL 2018): for every candidate start state, the loss of acting on the
+current best policy under each posterior sample is ``V*_w(s) - V^pi_w(s)``; the state whose
+alpha-value-at-risk of that loss is highest is where a demonstration is worth most.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from rewardlearn._validation import as_float_array
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.planning import policy_evaluation, value_iteration
+from rewardlearn.planning._arrays import unambiguous_batch
+
+__all__ = ["StateRisk", "active_var"]
+
+
+class StateRisk(NamedTuple):
+    """Per-state value-at-risk of the policy loss and the state to ask about.
+
+    Attributes:
+        var: ``(S,)`` the alpha-quantile over posterior samples of ``V*_w(s) - V^pi_w(s)``.
+        state: The state with the highest value-at-risk.
+    """
+
+    var: np.ndarray
+    state: int
+
+
+def active_var(mdp: TabularMDP, samples, policy, *, alpha: float = 0.95) -> StateRisk:
+    """Value-at-risk of the policy loss from every start state, batched over samples.
+
+    Args:
+        mdp: A discounted tabular MDP.
+        samples: ``(n, d)`` posterior samples of the weights.
+        policy: ``(S, A)`` the policy the robot would follow (e.g. optimal for the MAP).
+        alpha: Quantile level of the loss.
+    """
+    if not 0.0 < alpha < 1.0:
+        raise ValueError(f"alpha: expected a quantile level in (0, 1), got {alpha}")
+    rewards = unambiguous_batch(mdp, mdp.reward(as_float_array(samples, "samples", ndim=2)))
+    loss = value_iteration(mdp, rewards, tol=1e-10).V - policy_evaluation(mdp, policy, rewards)
+    var = np.quantile(np.maximum(loss, 0.0), alpha, axis=0)
+    return StateRisk(var, int(np.argmax(var)))
