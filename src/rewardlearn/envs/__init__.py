@@ -19,6 +19,7 @@ __all__ = [
     "DEFAULT_LAVA_LAYOUT",
     "DriverTask",
     "EnvSpec",
+    "GymQueryDomain",
     "TabularEnv",
     "TabularMDP",
     "check_mdp",
@@ -29,6 +30,7 @@ __all__ = [
     "gridworld_from_layout",
     "lava_world",
     "make",
+    "mountain_car_features",
     "random_mdp",
     "register",
     "registered",
@@ -37,9 +39,13 @@ __all__ = [
 
 
 def __getattr__(name: str):
-    # gymnasium is imported only when its adapter is asked for, to keep `import rewardlearn` light.
+    # gymnasium is imported only when its adapters are asked for, to keep the import light.
     if name == "TabularEnv":
         from rewardlearn.envs.gym_env import TabularEnv
 
         return TabularEnv
+    if name in ("GymQueryDomain", "mountain_car_features"):
+        from rewardlearn.envs import gym_domain
+
+        return getattr(gym_domain, name)
     raise AttributeError(f"module 'rewardlearn.envs' has no attribute {name!r}")
