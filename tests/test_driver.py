@@ -40,3 +40,14 @@ def test_candidate_pairs_are_distinct_and_controls_checked():
         rl.envs.driver_states(np.full(10, 2.0))
     with pytest.raises(ValueError, match="n_pairs: at most 6 distinct pairs of 4"):
         task.candidate_pairs(4, 7)
+
+
+def test_frames_show_both_cars():
+    from rewardlearn.envs.driver import render_frames
+
+    frames = render_frames(np.tile([0.0, 0.4], 5))
+    assert frames.shape == (51, 200, 120, 3) and frames.dtype == np.uint8
+    orange = np.all(frames == (240, 140, 30), axis=-1).sum(axis=(1, 2))
+    blue = np.all(frames == (40, 90, 220), axis=-1).sum(axis=(1, 2))
+    assert np.all(orange > 20)  # the camera follows the robot, so it is always in view
+    assert blue[15] > 20  # the other car is beside it early on

@@ -136,3 +136,20 @@ def test_select_and_errors():
         select(pool, W, "entropy_search")
     with pytest.raises(ValueError, match="W: expected samples with 3 weights"):
         mutual_information(pool, np.zeros((5, 4)))
+
+
+def test_on_driver_informative_queries_beat_random_ones():
+    from rewardlearn.active.experiment import alignment_curves
+
+    rows = alignment_curves(
+        ["mutual_information", "volume_removal_rss17", "random"], queries=20, seeds=4,
+        n_samples=500,
+    )  # fmt: skip
+    final = {
+        name: np.mean(
+            [r["alignment"] for r in rows if r["acquisition"] == name and r["queries"] == 20]
+        )
+        for name in ("mutual_information", "volume_removal_rss17", "random")
+    }
+    assert final["mutual_information"] > final["random"] + 0.1
+    assert final["volume_removal_rss17"] > final["random"] + 0.1

@@ -30,6 +30,7 @@ __all__ = [
     "driver_features",
     "driver_normalisers",
     "driver_states",
+    "render_frames",
 ]
 
 DT = 0.1
@@ -143,3 +144,37 @@ class DriverTask:
             raise ValueError(f"n_pairs: at most {len(first)} distinct pairs of {n_trajectories}")
         chosen = self.rng.choice(len(first), size=n_pairs, replace=False)
         return np.stack([features[first[chosen]], features[second[chosen]]], axis=1)
+
+
+def render_frames(controls, *, width: int = 120, height: int = 200) -> np.ndarray:
+    """Top-down frames ``(51, height, width, 3)`` (uint8) of the robot car and the other car.
+
+    The camera follows the robot along the road; lanes are white lines on grey asphalt, the
+    robot is orange and the scripted car blue. For showing a trajectory to a person.
+    """
+    robot = driver_states(controls)[0]
+    other = _other_car()
+    x_span, y_span = 0.5, 0.5 * height / width  # world units across and along the frame
+    frames = np.empty((len(robot), height, width, 3), dtype=np.uint8)
+    columns = (np.arange(width) + 0.5) / width * 2 * x_span - x_span
+    rows = y_span - (np.arange(height) + 0.5) / height * 2 * y_span
+    for t, (x, y, theta, _) in enumerate(robot):
+        world_x = columns[None, :]
+        world_y = y + rows[:, None]
+        image = np.full((height, width, 3), (90, 90, 90), dtype=np.uint8)
+        road = np.abs(world_x) < 0.255
+        image[~np.broadcast_to(road, (height, width))] = (60, 130, 60)
+        for boundary in (-0.255, -0.085, 0.085, 0.255):
+            line = np.broadcast_to(np.abs(world_x - boundary) < 0.004, (height, width))
+            image[line] = (235, 235, 235)
+        for (cx, cy, angle), colour in (
+            ((x, y, theta), (240, 140, 30)),
+            ((other[t, 0], other[t, 1], np.pi / 2), (40, 90, 220)),
+        ):
+            # car footprint: 0.06 wide, 0.12 long, rotated to its heading
+            dx, dy = world_x - cx, world_y - cy
+            along = dx * np.cos(angle) + dy * np.sin(angle)
+            across = -dx * np.sin(angle) + dy * np.cos(angle)
+            image[(np.abs(along) < 0.06) & (np.abs(across) < 0.03)] = colour
+        frames[t] = image
+    return frames
