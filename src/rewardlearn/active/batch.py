@@ -17,8 +17,6 @@ K-way queries):
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
-from scipy.spatial.distance import cdist
 
 from rewardlearn._validation import as_rng, check_positive_int
 from rewardlearn.active.selection import score
@@ -27,6 +25,13 @@ from rewardlearn.feedback.choices import Choice
 __all__ = ["BATCH_METHODS", "select_batch"]
 
 BATCH_METHODS = ("greedy", "medoids", "boundary_medoids", "successive_elimination", "dpp")
+
+
+def cdist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Euclidean distances between rows, by scipy (imported on first use: it is slow to load)."""
+    from scipy.spatial.distance import cdist as pairwise
+
+    return pairwise(a, b)
 
 
 def _embedding(candidates: Choice) -> np.ndarray:
@@ -129,6 +134,8 @@ def select_batch(
     if method == "medoids":
         picked = _k_medoids(points, size, generator)
     elif method == "boundary_medoids":
+        from scipy.spatial import ConvexHull, QhullError
+
         try:
             boundary = ConvexHull(points).vertices
         except (QhullError, ValueError):  # too few or degenerate points: use them all
