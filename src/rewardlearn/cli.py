@@ -140,7 +140,11 @@ def _learn_posterior(arguments: argparse.Namespace) -> int:
     with _progress(console) as progress:
         progress.add_task(f"sampling the posterior from {len(items)} feedback item(s)", total=None)
         belief = inference.posterior(items, prior, n_samples=arguments.samples, rng=arguments.seed)
-        diagnostics = belief.diagnostics()
+        try:
+            diagnostics = belief.diagnostics()
+        except ImportError:  # arviz comes with the 'bayes' extra
+            diagnostics = {"rhat": np.full(d, np.nan), "ess": np.full(d, np.nan)}
+            console.print("R-hat and ESS need arviz: pip install 'rewardlearn[bayes]'")
     low, high = np.quantile(belief.samples, [0.025, 0.975], axis=0)
     rows = [
         (f"w[{i}]", f"{m:+.3f}  [{lo:+.3f}, {hi:+.3f}]  R-hat {r:.3f}  ESS {e:.0f}")
