@@ -1,6 +1,21 @@
 """People in the loop: simulated teachers now, real ones through the same interface."""
 
 from rewardlearn.humans.bpref import BPrefAnswers, BPrefTeacher
+from rewardlearn.humans.store import (
+    AlreadyAnsweredError,
+    SessionStore,
+    UnknownQueryError,
+    UnknownSessionError,
+)
 from rewardlearn.humans.teachers import BoltzmannTeacher, PerfectTeacher
 
-__all__ = ["BPrefAnswers", "BPrefTeacher", "BoltzmannTeacher", "PerfectTeacher"]
+__all__ = [
+    "AlreadyAnsweredError",
+    "BPrefAnswers",
+    "BPrefTeacher",
+    "BoltzmannTeacher",
+    "PerfectTeacher",
+    "SessionStore",
+    "UnknownQueryError",
+    "UnknownSessionError",
+]

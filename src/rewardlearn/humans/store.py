@@ -1,0 +1,176 @@
+"""Durable sessions of a person answering queries, in SQLite.
+
+Every answer is committed (WAL journal, synchronous writes) before :meth:`SessionStore.answer`
+returns, so nothing a person typed is lost to a crash after it is acknowledged. Each session
+has an unguessable token; a query can be answered once (a replayed answer is refused and
+changes nothing); a session survives restarts and resumes at its next unanswered query.
+Queries and answers are stored as the records of :mod:`rewardlearn.feedback.io`, so a
+session exports to a feedback dataset.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import secrets
+import sqlite3
+import threading
+import time
+from pathlib import Path
+
+from rewardlearn.feedback.choices import Choice
+from rewardlearn.feedback.io import _build, _record
+
+__all__ = ["AlreadyAnsweredError", "SessionStore", "UnknownQueryError", "UnknownSessionError"]
+
+_SCHEMA = """
+CREATE TABLE IF NOT EXISTS sessions (
+    token TEXT PRIMARY KEY, created REAL NOT NULL, settings TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS queries (
+    token TEXT NOT NULL REFERENCES sessions(token), query_id INTEGER NOT NULL,
+    record TEXT NOT NULL, PRIMARY KEY (token, query_id));
+CREATE TABLE IF NOT EXISTS answers (
+    token TEXT NOT NULL, query_id INTEGER NOT NULL, chosen TEXT NOT NULL, received REAL NOT NULL,
+    PRIMARY KEY (token, query_id), FOREIGN KEY (token, query_id) REFERENCES queries);
+"""
+
+
+class UnknownSessionError(KeyError):
+    """No session has this token."""
+
+
+class UnknownQueryError(KeyError):
+    """The session has no query with this id."""
+
+
+class AlreadyAnsweredError(ValueError):
+    """The query was answered before; a second answer is refused."""
+
+
+class SessionStore:
+    """Sessions, their queries and their answers in one SQLite file.
+
+    Safe to share between threads: every operation takes a lock and runs in its own
+    transaction.
+
+    Args:
+        path: The database file (created if missing).
+    """
+
+    def __init__(self, path: str | os.PathLike) -> None:
+        self.path = Path(path)
+        self._lock = threading.Lock()
+        self._db = sqlite3.connect(self.path, check_same_thread=False, isolation_level=None)
+        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute("PRAGMA synchronous=FULL")
+        self._db.execute("PRAGMA foreign_keys=ON")
+        self._db.executescript(_SCHEMA)
+
+    def close(self) -> None:
+        """Close the database."""
+        with self._lock:
+            self._db.close()
+
+    def _write(self, statement: str, parameters: tuple) -> sqlite3.Cursor:
+        with self._lock:
+            self._db.execute("BEGIN IMMEDIATE")
+            try:
+                cursor = self._db.execute(statement, parameters)
+                self._db.execute("COMMIT")
+            except BaseException:
+                self._db.execute("ROLLBACK")
+                raise
+            return cursor
+
+    def _read(self, statement: str, parameters: tuple) -> list:
+        with self._lock:
+            return self._db.execute(statement, parameters).fetchall()
+
+    def create_session(self, settings: dict | None = None) -> str:
+        """A new session; returns its unguessable token (256 random bits)."""
+        token = secrets.token_urlsafe(32)
+        self._write(
+            "INSERT INTO sessions VALUES (?, ?, ?)",
+            (token, time.time(), json.dumps(settings or {})),
+        )
+        return token
+
+    def _check_session(self, token: str) -> None:
+        if not self._read("SELECT 1 FROM sessions WHERE token = ?", (token,)):
+            raise UnknownSessionError(token)
+
+    def add_query(self, token: str, query: Choice) -> int:
+        """Store an unanswered query (one question) for the session; returns its id."""
+        self._check_session(token)
+        if query.chosen is not None or query.n_answers != 1:
+            raise ValueError("query: expected one unanswered question")
+        record = json.dumps(_record(query))
+        with self._lock:
+            self._db.execute("BEGIN IMMEDIATE")
+            try:
+                (count,) = self._db.execute(
+                    "SELECT COUNT(*) FROM queries WHERE token = ?", (token,)
+                ).fetchone()
+                self._db.execute("INSERT INTO queries VALUES (?, ?, ?)", (token, count, record))
+                self._db.execute("COMMIT")
+            except BaseException:
+                self._db.execute("ROLLBACK")
+                raise
+        return int(count)
+
+    def query(self, token: str, query_id: int) -> Choice:
+        """The stored query."""
+        self._check_session(token)
+        rows = self._read(
+            "SELECT record FROM queries WHERE token = ? AND query_id = ?", (token, query_id)
+        )
+        if not rows:
+            raise UnknownQueryError(query_id)
+        return _build(json.loads(rows[0][0]), None, f"query {query_id}")
+
+    def answer(self, token: str, query_id: int, chosen) -> None:
+        """Record an answer, durably, before returning.
+
+        Raises:
+            UnknownSessionError, UnknownQueryError: For a token or query id that does not exist.
+            AlreadyAnsweredError: If this query was answered before (nothing changes).
+            ValueError: If ``chosen`` is not a valid answer to the query.
+        """
+        query = self.query(token, query_id)
+        answered = query.answered([chosen])  # one question: an index, or an order for rankings
+        try:
+            self._write(
+                "INSERT INTO answers VALUES (?, ?, ?, ?)",
+                (token, query_id, json.dumps(answered.chosen.tolist()), time.time()),
+            )
+        except sqlite3.IntegrityError:
+            raise AlreadyAnsweredError(
+                f"query {query_id} of this session is already answered"
+            ) from None
+
+    def next_query(self, token: str) -> int | None:
+        """The id of the first unanswered query, or None."""
+        self._check_session(token)
+        rows = self._read(
+            "SELECT q.query_id FROM queries q LEFT JOIN answers a "
+            "ON a.token = q.token AND a.query_id = q.query_id "
+            "WHERE q.token = ? AND a.query_id IS NULL ORDER BY q.query_id LIMIT 1",
+            (token,),
+        )
+        return int(rows[0][0]) if rows else None
+
+    def answered(self, token: str) -> list[Choice]:
+        """The session's answered queries as feedback items, in the order asked."""
+        self._check_session(token)
+        rows = self._read(
+            "SELECT q.record, a.chosen FROM queries q JOIN answers a "
+            "ON a.token = q.token AND a.query_id = q.query_id "
+            "WHERE q.token = ? ORDER BY q.query_id",
+            (token,),
+        )
+        items = []
+        for number, (record, chosen) in enumerate(rows):
+            fields = json.loads(record)
+            fields["chosen"] = json.loads(chosen)
+            items.append(_build(fields, None, f"answer {number}"))
+        return items
