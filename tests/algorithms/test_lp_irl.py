@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from worlds import expert_world
 
 import rewardlearn as rl
 from rewardlearn.algorithms import LPIRL
@@ -36,10 +37,7 @@ def test_recovered_reward_makes_the_expert_policy_optimal(reward_kind):
 def test_boltzmann_demonstrations():
     scores = []
     for seed in range(5):
-        mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, rng=seed)
-        reward = mdp.reward(mdp.true_weights)
-        expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
-        demos = rl.data.rollouts(mdp, expert, 20, 30, rng=seed + 100)
+        mdp, reward, demos = expert_world(seed)
         lp = LPIRL().fit(mdp, demos)
         scores.append(rl.metrics.nevd(mdp, lp.policy_, reward))
         assert set(np.unique(lp.expert_actions_)) <= set(range(-1, 5))

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 from scipy.special import logsumexp
+from worlds import expert_world
 
 import rewardlearn as rl
 from rewardlearn.algorithms import SampleMaxEntIRL
@@ -27,10 +28,7 @@ def test_importance_weights_recover_the_maxent_trajectory_distribution():
 def test_learns_a_near_optimal_reward_from_samples_alone():
     scores = []
     for seed in range(5):
-        mdp = rl.envs.feature_gridworld(8, 8, gamma=0.95, rng=seed)
-        reward = mdp.reward(mdp.true_weights)
-        expert = rl.planning.boltzmann_policy(mdp, reward, beta=10)
-        demos = rl.data.rollouts(mdp, expert, 20, 30, rng=seed + 100)
+        mdp, reward, demos = expert_world(seed)
         env = rl.envs.TabularEnv(mdp, horizon=30)  # the learner sees only reset and step
 
         def features(states, actions, mdp=mdp):

@@ -99,7 +99,7 @@ def test_concurrent_answers_are_neither_lost_nor_duplicated(tmp_path):
                     store.answer(token, query_id, 0)
                     failures.append(("replay accepted", token, query_id))
                 except AlreadyAnsweredError:
-                    pass
+                    continue
         except Exception as error:  # a thread's failure must fail the test
             failures.append(repr(error))
 
