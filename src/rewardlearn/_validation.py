@@ -88,3 +88,14 @@ def check_tol(tol) -> float:
     if not tol > 0:
         raise ValueError(f"tol: expected a positive tolerance, got {tol}")
     return tol
+
+
+def check_positive(value, name: str, what: str = "number") -> float:
+    """``value`` as a positive finite float, else ``{name}: expected a positive {what}``."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a positive {what}, got {value!r}") from None
+    if not (np.isfinite(number) and number > 0):
+        raise ValueError(f"{name}: expected a positive {what}, got {number}")
+    return number

@@ -7,6 +7,7 @@ import inspect
 
 import numpy as np
 
+from rewardlearn._validation import check_positive  # noqa: F401 - re-exported for estimators
 from rewardlearn.envs.mdp import TabularMDP
 
 REWARD_KINDS = ("linear", "tabular")
@@ -33,14 +34,6 @@ def optional_import(module: str, needed_by: str, install: str):
         return importlib.import_module(module)
     except ImportError as error:  # pragma: no cover - depends on the environment
         raise ImportError(f"{needed_by} needs {module}: {install}") from error
-
-
-def check_positive(value, name: str) -> float:
-    """``value`` as a positive finite float."""
-    value = float(value)
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name}: expected a positive number, got {value}")
-    return value
 
 
 class EstimatorMixin:

@@ -14,7 +14,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.special import log_ndtr, log_softmax
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import as_float_array, check_positive
 from rewardlearn.feedback.base import Feedback, as_weights, log_softmax_choice
 
 __all__ = ["Choice", "Comparison", "Ranking", "WeakComparison"]
@@ -78,10 +78,7 @@ def _sum_log_sigmoid(weights: np.ndarray, difference: np.ndarray) -> np.ndarray:
 
 
 def _check_beta(beta) -> float:
-    beta = float(beta)
-    if not (np.isfinite(beta) and beta > 0):
-        raise ValueError(f"beta: expected a positive rationality, got {beta}")
-    return beta
+    return check_positive(beta, "beta", "rationality")
 
 
 @dataclass(frozen=True, eq=False)
@@ -313,16 +310,19 @@ class Ranking(Choice):
             raise ValueError("chosen: a ranking lists each option at most once")
         object.__setattr__(self, "chosen", order.astype(np.int64))
 
+    def _arrangement(self) -> np.ndarray:
+        """``(m, K)``: each row's ranked options in order, then the unranked ones."""
+        order = self._answered()
+        m, K = self.options.shape[:2]
+        position = np.full((m, K), K)
+        np.put_along_axis(position, order, np.arange(order.shape[1])[None], axis=1)
+        return np.argsort(position, axis=1, kind="stable")
+
     def log_likelihood_by_answer(self, W) -> np.ndarray:
         """``(n, m)``: ``sum_j log P(order_j | options not yet ranked)`` for each ranking."""
         order = self._answered()
         utilities, _ = self._utilities(W)  # (n, m, K)
-        m, K = self.options.shape[:2]
-        # arrange each row as [ranked options in order..., the unranked ones]
-        position = np.full((m, K), K)
-        np.put_along_axis(position, order, np.arange(order.shape[1])[None], axis=1)
-        arrangement = np.argsort(position, axis=1, kind="stable")
-        arranged = np.take_along_axis(utilities, arrangement[None], axis=2)
+        arranged = np.take_along_axis(utilities, self._arrangement()[None], axis=2)
         # log-sum-exp of everything from position j on: the options still available
         remaining = np.logaddexp.accumulate(arranged[..., ::-1], axis=-1)[..., ::-1]
         k = order.shape[1]
@@ -337,11 +337,7 @@ class Ranking(Choice):
         """The Plackett-Luce likelihood in torch; ``returns`` is ``(m, K)``."""
         torch = _torch()
         order = self._answered()
-        m, K = self.options.shape[:2]
-        position = np.full((m, K), K)
-        np.put_along_axis(position, order, np.arange(order.shape[1])[None], axis=1)
-        arrangement = torch.as_tensor(np.argsort(position, axis=1, kind="stable"))
-        arranged = (self.beta * returns).gather(1, arrangement)
+        arranged = (self.beta * returns).gather(1, torch.as_tensor(self._arrangement()))
         remaining = torch.logcumsumexp(arranged.flip(-1), dim=-1).flip(-1)
         k = order.shape[1]
         return (arranged[:, :k] - remaining[:, :k]).sum()

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.special import logsumexp
 
+from rewardlearn._validation import check_positive
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback.base import Feedback, as_weights
@@ -43,10 +44,7 @@ def boltzmann_log_likelihood(Q: np.ndarray, counts: np.ndarray, beta: float) -> 
 
 
 def _check_beta(beta) -> float:
-    beta = float(beta)
-    if not (np.isfinite(beta) and beta > 0):
-        raise ValueError(f"beta: expected a positive rationality, got {beta}")
-    return beta
+    return check_positive(beta, "beta", "rationality")
 
 
 class _DemonstrationBase(Feedback):

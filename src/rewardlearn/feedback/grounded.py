@@ -30,7 +30,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import log_softmax
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import as_float_array, check_positive
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback.base import Feedback, as_weights
 from rewardlearn.feedback.choices import Choice
@@ -257,9 +257,7 @@ class InitialState(Feedback):
         if not np.all(self.candidates[where] == picks):
             raise ValueError("chosen: every chosen state must be one of the candidates")
         self.chosen = where
-        self.beta = float(beta)
-        if not self.beta > 0:
-            raise ValueError(f"beta: expected a positive rationality, got {beta}")
+        self.beta = check_positive(beta, "beta", "rationality")
         self.n_features = mdp.n_features
         self.n_answers = len(picks)
 
@@ -319,19 +317,18 @@ class Critique(Feedback):
     def __init__(self, mdp: TabularMDP, states, actions, good, *, beta: float = 1.0) -> None:
         if mdp.horizon is not None:
             raise ValueError("mdp: Critique uses Q* of a discounted (infinite-horizon) MDP")
-        if not (np.isfinite(beta) and beta > 0):
-            raise ValueError(f"beta: expected a positive rationality, got {beta}")
         self.mdp = mdp
         self.states = np.atleast_1d(np.asarray(states, dtype=np.int64))
         self.actions = np.atleast_1d(np.asarray(actions, dtype=np.int64))
         self.good = np.atleast_1d(np.asarray(good, dtype=bool))
+        beta = check_positive(beta, "beta", "rationality")
         if not (self.states.shape == self.actions.shape == self.good.shape):
             raise ValueError("states, actions, good: expected one mark per (state, action) pair")
         if self.states.min() < 0 or self.states.max() >= mdp.n_states:
             raise ValueError(f"states: expected indices in [0, {mdp.n_states})")
         if self.actions.min() < 0 or self.actions.max() >= mdp.n_actions:
             raise ValueError(f"actions: expected indices in [0, {mdp.n_actions})")
-        self.beta = float(beta)
+        self.beta = beta
         self.n_features = mdp.n_features
         self.n_answers = len(self.states)
 

@@ -11,7 +11,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array, as_rng
+from rewardlearn._validation import as_float_array, as_rng, check_positive
 from rewardlearn.feedback.choices import Choice, Ranking
 
 __all__ = ["BoltzmannTeacher", "PerfectTeacher"]
@@ -28,9 +28,7 @@ class BoltzmannTeacher:
 
     def __init__(self, weights, *, beta: float = 1.0, rng=None) -> None:
         self.weights = as_float_array(weights, "weights", ndim=1)
-        if not beta > 0:
-            raise ValueError(f"beta: expected a positive rationality, got {beta}")
-        self.beta = float(beta)
+        self.beta = check_positive(beta, "beta", "rationality")
         self.rng = as_rng(rng)
 
     def _log_probabilities(self, query: Choice) -> np.ndarray:

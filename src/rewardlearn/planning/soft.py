@@ -18,7 +18,7 @@ from functools import partial
 
 import numpy as np
 
-from rewardlearn._validation import check_tol
+from rewardlearn._validation import check_positive, check_tol
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.exceptions import ConvergenceWarning
 from rewardlearn.planning._arrays import (
@@ -41,10 +41,7 @@ _SAFE_SUM = (1e-280, 1e280)
 
 
 def _check_beta(beta) -> float:
-    beta = float(beta)
-    if not np.isfinite(beta) or beta <= 0:
-        raise ValueError(f"beta: expected a positive finite inverse temperature, got {beta}")
-    return beta
+    return check_positive(beta, "beta", "finite inverse temperature")
 
 
 def softmax_policy(Q, beta: float = 1.0, *, axis: int = -1) -> np.ndarray:
