@@ -5,18 +5,16 @@ import threading
 import numpy as np
 import pytest
 
-from rewardlearn.feedback import Comparison, Ranking
 from rewardlearn.humans import (
     AlreadyAnsweredError,
     SessionStore,
     UnknownQueryError,
     UnknownSessionError,
 )
-from rewardlearn.inference import posterior
 
 
 def pair(rng):
-    return Comparison(rng.normal(size=(1, 2, 3)))
+    return {"kind": "comparison", "features": rng.normal(size=(2, 3)).tolist()}
 
 
 def test_answers_survive_a_restart_and_the_session_resumes(tmp_path):
@@ -24,25 +22,25 @@ def test_answers_survive_a_restart_and_the_session_resumes(tmp_path):
     store = SessionStore(tmp_path / "sessions.db")
     token = store.create_session({"env": "driver"})
     ids = [store.add_query(token, pair(rng)) for _ in range(5)]
+    first = store.query(token, 0)
     store.answer(token, ids[0], 1)
     store.answer(token, ids[1], 0)
     store.close()
     reopened = SessionStore(tmp_path / "sessions.db")
     assert reopened.next_query(token) == 2
-    answers = reopened.answered(token)
-    assert [int(a.chosen[0]) for a in answers] == [1, 0]
-    assert posterior(answers, n_samples=50, burn_in=10, rng=0).samples.shape == (50, 3)
+    assert [(i, a) for i, _, a in reopened.answers(token)] == [(0, 1), (1, 0)]
+    assert reopened.query(token, 0) == first
+    assert reopened.settings(token) == {"env": "driver"}
 
 
 def test_an_acknowledged_answer_is_on_disk_when_the_process_dies(tmp_path):
     path = tmp_path / "sessions.db"
     script = f"""
-import numpy as np, os
-from rewardlearn.feedback import Comparison
+import os
 from rewardlearn.humans import SessionStore
 store = SessionStore({str(path)!r})
 token = store.create_session()
-q = store.add_query(token, Comparison(np.ones((1, 2, 3))))
+q = store.add_query(token, {{"kind": "comparison"}})
 store.answer(token, q, 1)
 print(token, flush=True)
 os._exit(1)  # no close, no cleanup
@@ -50,7 +48,7 @@ os._exit(1)  # no close, no cleanup
     token = subprocess.run(
         [sys.executable, "-c", script], capture_output=True, text=True
     ).stdout.strip()
-    assert [int(a.chosen[0]) for a in SessionStore(path).answered(token)] == [1]
+    assert [a for _, _, a in SessionStore(path).answers(token)] == [1]
 
 
 def test_bad_requests_change_nothing(tmp_path):
@@ -62,23 +60,17 @@ def test_bad_requests_change_nothing(tmp_path):
         store.answer("not-a-token", query_id, 0)
     with pytest.raises(UnknownQueryError):
         store.answer(token, 99, 0)
-    with pytest.raises(ValueError, match="picks option 5"):
-        store.answer(token, query_id, 5)
+    with pytest.raises(UnknownQueryError):
+        store.answer(token, "0", 0)  # ids are integers, not strings that look like them
+    with pytest.raises(ValueError):
+        store.answer(token, query_id, float("nan"))  # not JSON
     store.answer(token, query_id, 0)
     with pytest.raises(AlreadyAnsweredError):
         store.answer(token, query_id, 1)  # a replay
-    assert [int(a.chosen[0]) for a in store.answered(token)] == [0]
-    with pytest.raises(ValueError, match="one unanswered question"):
-        store.add_query(token, Comparison(rng.normal(size=(2, 2, 3))))
+    assert [a for _, _, a in store.answers(token)] == [0]
+    assert store.n_answers(token) == 1
     assert len(store.create_session()) >= 43  # 256 random bits, URL-safe
-
-
-def test_rankings_are_stored_as_orders(tmp_path):
-    store = SessionStore(tmp_path / "sessions.db")
-    token = store.create_session()
-    query_id = store.add_query(token, Ranking(np.random.default_rng(2).normal(size=(1, 3, 2))))
-    store.answer(token, query_id, [2, 0, 1])
-    np.testing.assert_array_equal(store.answered(token)[0].chosen, [[2, 0, 1]])
+    assert len(set(store.sessions())) == 2
 
 
 def test_concurrent_answers_are_neither_lost_nor_duplicated(tmp_path):
@@ -110,5 +102,5 @@ def test_concurrent_answers_are_neither_lost_nor_duplicated(tmp_path):
         thread.join()
     assert failures == []
     for token, ids in sessions:
-        assert [int(a.chosen[0]) for a in store.answered(token)] == [i % 2 for i in ids]
+        assert [a for _, _, a in store.answers(token)] == [i % 2 for i in ids]
         assert store.next_query(token) is None

@@ -31,7 +31,7 @@ from dataclasses import replace
 import numpy as np
 
 from rewardlearn._validation import as_float_array, as_rng
-from rewardlearn.feedback.choices import Choice, Comparison
+from rewardlearn.feedback.choices import Choice, Comparison, WeakComparison
 
 __all__ = [
     "ACQUISITIONS",
@@ -67,8 +67,48 @@ def _chunks(query: Choice, n: int, answers: int, *, elements: int = _CHUNK):
         yield slice(start, min(start + width, query.n_answers))
 
 
+def _is_softmax(query: Choice) -> bool:
+    """Whether the answer probabilities are the softmax of :meth:`Choice.option_utilities`."""
+    if type(query) is Comparison:
+        return query.model == "bradley_terry"
+    return type(query) in (Choice, WeakComparison)
+
+
+def _softmax_parts(query: Choice, W: np.ndarray):
+    """Yield ``(slice, P, H)`` for softmax queries, answers first.
+
+    ``P`` ``(C, n, chunk)`` holds the answer probabilities and ``H`` ``(n, chunk)`` the
+    entropy of each sample's answer. Every reduction over the few answers runs answer by
+    answer on contiguous blocks.
+    """
+    C = query.options.shape[1] + query.extra_choices
+    for part in _chunks(query, len(W), C):
+        piece = replace(query, options=query.options[part], chosen=None)
+        U = piece.option_utilities(W)
+        top = U[0].copy()
+        for k in range(1, C):
+            np.maximum(top, U[k], out=top)
+        P = U - top
+        np.exp(P, out=P)
+        Z = P[0].copy()
+        for k in range(1, C):
+            Z += P[k]
+        P /= Z
+        # H = log Z + top - sum_k P_k U_k, the entropy of softmax(U) without log P
+        H = np.log(Z)
+        H += top
+        for k in range(C):
+            np.multiply(P[k], U[k], out=top)
+            H -= top
+        yield part, P, H
+
+
 def _answer_probabilities(query: Choice, W: np.ndarray):
     """Yield ``(slice, P)`` with ``P`` ``(n, chunk, C)`` answer probabilities per sample."""
+    if _is_softmax(query):
+        for part, P, _ in _softmax_parts(query, W):
+            yield part, np.moveaxis(P, 0, -1)
+        return
     C = query.options.shape[1] + query.extra_choices
     for part in _chunks(query, len(W), C):
         piece = replace(query, options=query.options[part], chosen=None)
@@ -115,6 +155,9 @@ def mutual_information(query: Choice, W, *, bits: bool = False) -> np.ndarray:
         for part in _chunks(query, len(W), 1, elements=_CACHE_CHUNK):
             mean, entropy = _binary_terms(W @ difference[part].T)  # over (n, chunk)
             scores[part] = _entropy(np.stack([mean, 1 - mean], axis=-1)) - entropy
+    elif _is_softmax(query):
+        for part, P, H in _softmax_parts(query, W):
+            scores[part] = _entropy(P.mean(axis=1), axis=0) - H.mean(axis=0)
     else:
         for part, P in _answer_probabilities(query, W):
             scores[part] = _entropy(P.mean(axis=0)) - _entropy(P).mean(axis=0)

@@ -24,7 +24,13 @@ from rewardlearn.feedback.grounded import (
     RewardPunish,
     SampledDemonstration,
 )
-from rewardlearn.feedback.io import FEEDBACK_SCHEMA_VERSION, load_feedback, save_feedback
+from rewardlearn.feedback.io import (
+    FEEDBACK_SCHEMA_VERSION,
+    feedback_metadata,
+    feedback_to_text,
+    load_feedback,
+    save_feedback,
+)
 
 __all__ = [
     "FEEDBACK_SCHEMA_VERSION",
@@ -48,6 +54,8 @@ __all__ = [
     "action_counts",
     "as_weights",
     "boltzmann_log_likelihood",
+    "feedback_metadata",
+    "feedback_to_text",
     "load_feedback",
     "log_softmax_choice",
     "save_feedback",

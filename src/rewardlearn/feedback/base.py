@@ -14,7 +14,6 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 
 import numpy as np
-from scipy.special import log_softmax
 
 from rewardlearn._validation import as_float_array
 
@@ -33,9 +32,25 @@ def as_weights(W, n_features: int) -> tuple[np.ndarray, bool]:
 
 
 def log_softmax_choice(utilities: np.ndarray, chosen: np.ndarray) -> np.ndarray:
-    """``log softmax(utilities)[chosen]`` over the last axis: ``(n, m, K), (m,) -> (n, m)``."""
-    log_probabilities = log_softmax(utilities, axis=-1)
-    return np.take_along_axis(log_probabilities, chosen[None, :, None], axis=-1)[..., 0]
+    """``log softmax(utilities)[chosen]`` over the last axis: ``(n, m, K), (m,) -> (n, m)``.
+
+    Computed stably (shifted by each row's maximum). For the few options of a query the
+    reductions run option by option, which numpy does far faster than reducing a short
+    last axis.
+    """
+    K = utilities.shape[-1]
+    picked = np.take_along_axis(utilities, chosen[None, :, None], axis=-1)[..., 0]
+    if K > 16:
+        top = utilities.max(axis=-1)
+        total = np.exp(utilities - top[..., None]).sum(axis=-1)
+        return picked - top - np.log(total)
+    top = utilities[..., 0].copy()
+    for k in range(1, K):
+        np.maximum(top, utilities[..., k], out=top)
+    total = np.zeros_like(top)
+    for k in range(K):
+        total += np.exp(utilities[..., k] - top)
+    return picked - top - np.log(total)
 
 
 class Feedback(ABC):

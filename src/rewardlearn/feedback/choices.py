@@ -120,7 +120,24 @@ class Choice(Feedback):
 
     def _utilities(self, W) -> tuple[np.ndarray, bool]:
         weights, single = as_weights(W, self.n_features)
-        return self.beta * np.einsum("nd,mkd->nmk", weights, self.options), single
+        m, K, d = self.options.shape
+        flat = weights @ self.options.reshape(m * K, d).T
+        return self.beta * flat.reshape(len(weights), m, K), single
+
+    def option_utilities(self, W) -> np.ndarray:
+        """``(C, n, m)`` utility of each answer, answers first (contiguous per answer).
+
+        ``softmax`` over the first axis gives the answer probabilities of the choice
+        family; scoring large pools of queries in this layout avoids reducing a short last
+        axis.
+        """
+        weights, _ = as_weights(W, self.n_features)
+        m, K, _ = self.options.shape
+        utilities = np.empty((K + self.extra_choices, len(weights), m))
+        for k in range(K):
+            np.matmul(weights, self.options[:, k].T, out=utilities[k])
+            utilities[k] *= self.beta
+        return utilities
 
     def _answered(self) -> np.ndarray:
         if self.chosen is None:
@@ -263,8 +280,16 @@ class WeakComparison(Choice):
 
     def _utilities(self, W) -> tuple[np.ndarray, bool]:
         strict, single = super()._utilities(W)
-        tie = np.log(self.tie) + strict.mean(axis=-1, keepdims=True)
+        tie = np.log(self.tie) + 0.5 * (strict[..., :1] + strict[..., 1:])
         return np.concatenate([strict, tie], axis=-1), single
+
+    def option_utilities(self, W) -> np.ndarray:
+        """``(3, n, m)``: first better, second better, about equal."""
+        utilities = super().option_utilities(W)
+        np.add(utilities[0], utilities[1], out=utilities[2])
+        utilities[2] *= 0.5
+        utilities[2] += np.log(self.tie)
+        return utilities
 
     def _torch_utilities(self, scaled):
         torch = _torch()
@@ -343,15 +368,32 @@ class Ranking(Choice):
         return (arranged[:, :k] - remaining[:, :k]).sum()
 
     def choice_log_probabilities(self, W) -> np.ndarray:
-        """``(n, m, C)`` over all C orders of length k (exponential in K: for checks)."""
-        k = self.options.shape[1] if self.chosen is None else self.chosen.shape[1]
-        orders = itertools.permutations(range(self.options.shape[1]), k)
-        return np.stack(
-            [
-                replace(self, chosen=np.tile(order, (self.n_answers, 1))).log_likelihood_by_answer(
-                    W
-                )
-                for order in orders
-            ],
-            axis=-1,
-        )
+        """``(n, m, C)`` over all C orders of length k (exponential in K).
+
+        An order's log-probability is ``sum_j u_(o_j) - sum_j logsumexp(u over the options
+        not yet ranked at j)``; the log-sum-exp of each set of remaining options is
+        computed once and shared by every order that reaches it.
+        """
+        K = self.options.shape[1]
+        k = K if self.chosen is None else self.chosen.shape[1]
+        U = self.option_utilities(W)  # (K, n, m)
+        remaining_lse = {}  # bitmask of remaining options -> (n, m) log-sum-exp
+
+        def lse(mask: int) -> np.ndarray:
+            if mask not in remaining_lse:
+                members = [i for i in range(K) if mask >> i & 1]
+                if len(members) == 1:
+                    remaining_lse[mask] = U[members[0]]
+                else:
+                    last = members[-1]
+                    remaining_lse[mask] = np.logaddexp(lse(mask & ~(1 << last)), U[last])
+            return remaining_lse[mask]
+
+        columns = []
+        for order in itertools.permutations(range(K), k):
+            mask, total = (1 << K) - 1, 0.0
+            for option in order:
+                total = total + (U[option] - lse(mask))
+                mask &= ~(1 << option)
+            columns.append(total)
+        return np.stack(columns, axis=-1)

@@ -144,6 +144,7 @@ class EStop(_GroundedChoice):
         prefix = np.cumsum(phi, axis=0)  # (T, d): steps 0..t
         remaining = (T - 1 - np.arange(T))[:, None]
         options = prefix + remaining * phi  # stay in the state reached at step t
+        self.step_features, self.stop = phi, stop
         # the last option, stopping at T - 1, is the whole trajectory: never stopped
         self.choice = Choice(options[None], [T - 1 if stop is None else stop], beta=beta)
 

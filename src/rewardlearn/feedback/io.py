@@ -20,8 +20,15 @@ from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback.base import Feedback
 from rewardlearn.feedback.choices import Choice, Comparison, Ranking, WeakComparison
 from rewardlearn.feedback.demonstrations import Demonstration, StateActionDemonstration
+from rewardlearn.feedback.grounded import Critique, EStop
 
-__all__ = ["FEEDBACK_SCHEMA_VERSION", "load_feedback", "save_feedback"]
+__all__ = [
+    "FEEDBACK_SCHEMA_VERSION",
+    "feedback_metadata",
+    "feedback_to_text",
+    "load_feedback",
+    "save_feedback",
+]
 
 FORMAT_NAME = "rewardlearn.feedback"
 FEEDBACK_SCHEMA_VERSION = 1
@@ -49,7 +56,20 @@ def _record(item: Feedback) -> dict:
         else:
             record["tol"] = item.tol
         return record
+    if name == "EStop":
+        return {"type": name, "step_features": item.step_features.tolist(), "stop": item.stop,
+                "beta": item.beta}  # fmt: skip
+    if name == "Critique":
+        return {"type": name, "states": item.states.tolist(), "actions": item.actions.tolist(),
+                "good": item.good.tolist(), "beta": item.beta}  # fmt: skip
     raise TypeError(f"feedback: saving {name} is not supported")
+
+
+def feedback_to_text(feedback: Sequence[Feedback], *, metadata=None) -> str:
+    """The JSON-lines text :func:`save_feedback` writes (for sending over a network, say)."""
+    header = {"format": FORMAT_NAME, "version": FEEDBACK_SCHEMA_VERSION, "metadata": metadata or {}}
+    lines = [json.dumps(header)] + [json.dumps(_record(item), allow_nan=False) for item in feedback]
+    return "\n".join(lines) + "\n"
 
 
 def save_feedback(path: str | os.PathLike, feedback: Sequence[Feedback], *, metadata=None) -> None:
@@ -57,12 +77,25 @@ def save_feedback(path: str | os.PathLike, feedback: Sequence[Feedback], *, meta
 
     Args:
         path: Destination file.
-        feedback: Choices, comparisons, weak comparisons, rankings and demonstrations.
+        feedback: Choices, comparisons, weak comparisons, rankings, demonstrations,
+            E-stops and critiques.
         metadata: Optional JSON-serialisable notes (environment name, who answered, ...).
     """
-    header = {"format": FORMAT_NAME, "version": FEEDBACK_SCHEMA_VERSION, "metadata": metadata or {}}
-    lines = [json.dumps(header)] + [json.dumps(_record(item), allow_nan=False) for item in feedback]
-    atomic_write_text(path, "\n".join(lines) + "\n")
+    atomic_write_text(path, feedback_to_text(feedback, metadata=metadata))
+
+
+def feedback_metadata(path: str | os.PathLike) -> dict:
+    """The metadata in the header of a feedback file (the environment it was given in, ...)."""
+    with open(path, encoding="utf-8") as file:
+        first = file.readline()
+    try:
+        header = json.loads(first)
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{path}: line 1 is not JSON ({error})") from None
+    if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
+        raise ValueError(f"{path}: not a rewardlearn feedback file (format {FORMAT_NAME!r})")
+    metadata = header.get("metadata") or {}
+    return metadata if isinstance(metadata, dict) else {}
 
 
 def _require(record: dict, fields: Sequence[str], where: str) -> None:
@@ -96,7 +129,20 @@ def _build(record, mdp: TabularMDP | None, where: str) -> Feedback:
         if name == "StateActionDemonstration" and "tol" in record:
             options["tol"] = record["tol"]
         return _DEMONSTRATIONS[name](mdp, trajectories, **options)
-    known = sorted({*_CHOICES, *_DEMONSTRATIONS})
+    if name == "EStop":
+        _require(record, ("step_features", "stop"), where)
+        return EStop(
+            np.asarray(record["step_features"], dtype=float), record["stop"],
+            beta=record.get("beta", 1.0),
+        )  # fmt: skip
+    if name == "Critique":
+        _require(record, ("states", "actions", "good"), where)
+        if mdp is None:
+            raise ValueError(f"{where}: a Critique record needs the mdp it was given in")
+        return Critique(
+            mdp, record["states"], record["actions"], record["good"], beta=record.get("beta", 1.0)
+        )
+    known = sorted({*_CHOICES, *_DEMONSTRATIONS, "Critique", "EStop"})
     raise ValueError(f"{where}: unknown feedback type {name!r} (known: {', '.join(known)})")
 
 

@@ -4,8 +4,9 @@ Every answer is committed (WAL journal, synchronous writes) before :meth:`Sessio
 returns, so nothing a person typed is lost to a crash after it is acknowledged. Each session
 has an unguessable token; a query can be answered once (a replayed answer is refused and
 changes nothing); a session survives restarts and resumes at its next unanswered query.
-Queries and answers are stored as the records of :mod:`rewardlearn.feedback.io`, so a
-session exports to a feedback dataset.
+
+Queries and answers are JSON documents: the store keeps them and enforces the order and the
+one-answer rule, and :class:`rewardlearn.humans.InteractiveSession` gives them meaning.
 """
 
 from __future__ import annotations
@@ -16,10 +17,8 @@ import secrets
 import sqlite3
 import threading
 import time
+from collections.abc import Mapping
 from pathlib import Path
-
-from rewardlearn.feedback.choices import Choice
-from rewardlearn.feedback.io import _build, _record
 
 __all__ = ["AlreadyAnsweredError", "SessionStore", "UnknownQueryError", "UnknownSessionError"]
 
@@ -86,25 +85,39 @@ class SessionStore:
         with self._lock:
             return self._db.execute(statement, parameters).fetchall()
 
-    def create_session(self, settings: dict | None = None) -> str:
-        """A new session; returns its unguessable token (256 random bits)."""
+    def create_session(self, settings: Mapping | None = None) -> str:
+        """A new session; returns its unguessable token (256 random bits).
+
+        Args:
+            settings: JSON-serialisable description of the session, kept with it.
+        """
         token = secrets.token_urlsafe(32)
         self._write(
             "INSERT INTO sessions VALUES (?, ?, ?)",
-            (token, time.time(), json.dumps(settings or {})),
+            (token, time.time(), json.dumps(dict(settings or {}), allow_nan=False)),
         )
         return token
 
     def _check_session(self, token: str) -> None:
-        if not self._read("SELECT 1 FROM sessions WHERE token = ?", (token,)):
+        if not isinstance(token, str) or not self._read(
+            "SELECT 1 FROM sessions WHERE token = ?", (token,)
+        ):
             raise UnknownSessionError(token)
 
-    def add_query(self, token: str, query: Choice) -> int:
-        """Store an unanswered query (one question) for the session; returns its id."""
+    def settings(self, token: str) -> dict:
+        """The settings the session was created with."""
+        rows = self._read("SELECT settings FROM sessions WHERE token = ?", (token,))
+        if not rows:
+            raise UnknownSessionError(token)
+        return json.loads(rows[0][0])
+
+    def add_query(self, token: str, query: Mapping) -> int:
+        """Store an unanswered query (a JSON object) for the session; returns its id.
+
+        Ids count up from 0 in the order queries are added.
+        """
         self._check_session(token)
-        if query.chosen is not None or query.n_answers != 1:
-            raise ValueError("query: expected one unanswered question")
-        record = json.dumps(_record(query))
+        record = json.dumps(dict(query), allow_nan=False)
         with self._lock:
             self._db.execute("BEGIN IMMEDIATE")
             try:
@@ -118,30 +131,37 @@ class SessionStore:
                 raise
         return int(count)
 
-    def query(self, token: str, query_id: int) -> Choice:
-        """The stored query."""
+    def query(self, token: str, query_id: int) -> dict:
+        """The stored query.
+
+        Raises:
+            UnknownSessionError, UnknownQueryError: For a token or id that does not exist.
+        """
         self._check_session(token)
+        if isinstance(query_id, bool) or not isinstance(query_id, int):
+            raise UnknownQueryError(query_id)
         rows = self._read(
             "SELECT record FROM queries WHERE token = ? AND query_id = ?", (token, query_id)
         )
         if not rows:
             raise UnknownQueryError(query_id)
-        return _build(json.loads(rows[0][0]), None, f"query {query_id}")
+        return json.loads(rows[0][0])
 
-    def answer(self, token: str, query_id: int, chosen) -> None:
-        """Record an answer, durably, before returning.
+    def answer(self, token: str, query_id: int, answer) -> None:
+        """Record an answer (any JSON value), durably, before returning.
+
+        Checking that the answer fits the query is the caller's business; the store refuses
+        what no caller may do.
 
         Raises:
             UnknownSessionError, UnknownQueryError: For a token or query id that does not exist.
             AlreadyAnsweredError: If this query was answered before (nothing changes).
-            ValueError: If ``chosen`` is not a valid answer to the query.
         """
-        query = self.query(token, query_id)
-        answered = query.answered([chosen])  # one question: an index, or an order for rankings
+        self.query(token, query_id)
         try:
             self._write(
                 "INSERT INTO answers VALUES (?, ?, ?, ?)",
-                (token, query_id, json.dumps(answered.chosen.tolist()), time.time()),
+                (token, query_id, json.dumps(answer, allow_nan=False), time.time()),
             )
         except sqlite3.IntegrityError:
             raise AlreadyAnsweredError(
@@ -159,18 +179,31 @@ class SessionStore:
         )
         return int(rows[0][0]) if rows else None
 
-    def answered(self, token: str) -> list[Choice]:
-        """The session's answered queries as feedback items, in the order asked."""
+    def answers(self, token: str) -> list[tuple[int, dict, object]]:
+        """``(query id, query, answer)`` of every answered query, in the order asked."""
         self._check_session(token)
         rows = self._read(
-            "SELECT q.record, a.chosen FROM queries q JOIN answers a "
+            "SELECT q.query_id, q.record, a.chosen FROM queries q JOIN answers a "
             "ON a.token = q.token AND a.query_id = q.query_id "
             "WHERE q.token = ? ORDER BY q.query_id",
             (token,),
         )
-        items = []
-        for number, (record, chosen) in enumerate(rows):
-            fields = json.loads(record)
-            fields["chosen"] = json.loads(chosen)
-            items.append(_build(fields, None, f"answer {number}"))
-        return items
+        return [(int(i), json.loads(record), json.loads(chosen)) for i, record, chosen in rows]
+
+    def queries(self, token: str) -> list[tuple[int, dict]]:
+        """``(query id, query)`` of every query of the session, answered or not, in order."""
+        self._check_session(token)
+        rows = self._read(
+            "SELECT query_id, record FROM queries WHERE token = ? ORDER BY query_id", (token,)
+        )
+        return [(int(i), json.loads(record)) for i, record in rows]
+
+    def n_answers(self, token: str) -> int:
+        """How many of the session's queries are answered."""
+        self._check_session(token)
+        (count,) = self._read("SELECT COUNT(*) FROM answers WHERE token = ?", (token,))[0]
+        return int(count)
+
+    def sessions(self) -> list[str]:
+        """Tokens of every session, oldest first."""
+        return [row[0] for row in self._read("SELECT token FROM sessions ORDER BY created", ())]

@@ -1,0 +1,299 @@
+"""Where the trajectories a person judges come from, and how each is shown.
+
+A query domain holds a fixed pool of trajectories: their features ``(N, d)`` for learning,
+and for each one a JSON-ready ``display`` payload the page animates (the Driver task as a
+state trajectory drawn on a canvas, a grid path drawn as SVG, a gymnasium environment as
+rendered frames). A domain is built from its name and a seed, so a server that restarts
+rebuilds exactly the pool its stored sessions refer to.
+
+- ``driver``: the Driver task (:class:`rewardlearn.envs.DriverTask`), random control
+  sequences.
+- ``gridworld`` (or any registered grid environment, e.g. ``FeatureGrid-8x8-v0``): rollouts
+  of optimal policies for random rewards from random starts; the only domain that also
+  offers critiques, E-stops and demonstrations, since those need states and actions.
+- ``mountain_car``: MountainCarContinuous-v0 with held controls
+  (:class:`rewardlearn.envs.GymQueryDomain`), shown as frames rendered by gymnasium.
+"""
+
+from __future__ import annotations
+
+import base64
+import functools
+import io
+
+import numpy as np
+
+from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn.data.rollouts import rollouts
+from rewardlearn.data.trajectory import Trajectory, trajectory_features
+from rewardlearn.envs.driver import (
+    DRIVER_FEATURES,
+    LANES,
+    DriverTask,
+    _other_car,
+    driver_features,
+    driver_states,
+)
+from rewardlearn.envs.gridworld import ACTION_NAMES
+from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.planning._arrays import unambiguous_batch
+from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
+
+__all__ = [
+    "CHOICE_KINDS",
+    "DOMAINS",
+    "QUERY_KINDS",
+    "DriverDomain",
+    "GridDomain",
+    "MountainCarDomain",
+    "make_domain",
+]
+
+CHOICE_KINDS = ("comparison", "choice", "ranking")
+"""Queries among trajectories of the pool, chosen by an acquisition function."""
+QUERY_KINDS = (*CHOICE_KINDS, "critique", "estop", "demonstration")
+"""Every kind of query a person can be asked."""
+
+_GRID_ALIASES = {"gridworld": "FeatureGrid-5x5-v0"}
+DOMAINS = ("driver", "gridworld", "mountain_car")
+"""Domain names; registered grid environments are accepted too."""
+
+_PALETTE = ("#e9c46a", "#2a9d8f", "#e76f51", "#8ab17d", "#6d597a", "#f4a261", "#457b9d",
+            "#b5838d")  # fmt: skip
+
+
+class DriverDomain:
+    """Random Driver trajectories.
+
+    Args:
+        seed: Seed of the pool.
+        n_trajectories: Pool size N.
+    """
+
+    name = "driver"
+    feature_names = DRIVER_FEATURES
+    query_kinds = CHOICE_KINDS
+    default_beta = 1.0
+
+    def __init__(self, seed: int = 0, n_trajectories: int = 40) -> None:
+        task = DriverTask(rng=seed)
+        self.controls = task.random_controls(check_positive_int(n_trajectories, "n_trajectories"))
+        self.states = driver_states(self.controls)  # (N, 51, 4)
+        self.features = driver_features(self.states)
+        self._display = [{"states": np.round(s, 4).tolist()} for s in self.states]
+
+    def describe(self) -> dict:
+        """What the page needs to draw every trajectory of this domain."""
+        return {
+            "kind": "driver",
+            "lanes": LANES.tolist(),
+            "road_half_width": 0.255,
+            "other_car": np.round(_other_car(), 4).tolist(),
+            "dt": 0.1,
+        }
+
+    def display(self, index: int) -> dict:
+        """The payload the page animates for trajectory ``index``."""
+        return self._display[index]
+
+    def text(self, index: int) -> str:
+        """A one-line description for the terminal."""
+        x, y, _, v = self.states[index, -1]
+        return f"ends at x={x:+.2f}, y={y:+.2f}, speed {v:.2f}"
+
+
+class GridDomain:
+    """Paths on a grid world with one-hot (colour) or other state features.
+
+    Args:
+        env: A registered grid environment name (``gridworld`` means ``FeatureGrid-5x5-v0``)
+            or a :class:`TabularMDP` with ``grid_shape``.
+        seed: Seed of the pool.
+        n_trajectories: Pool size N.
+        horizon: Steps per path.
+    """
+
+    name = "gridworld"
+    query_kinds = QUERY_KINDS
+    default_beta = 5.0
+
+    def __init__(
+        self, env="gridworld", seed: int = 0, n_trajectories: int = 40, horizon: int = 8
+    ) -> None:
+        if isinstance(env, TabularMDP):
+            mdp, self.env_id = env, None
+        else:
+            from rewardlearn.envs.registry import make
+
+            self.env_id = _GRID_ALIASES.get(env, env)
+            mdp = make(self.env_id)
+        if mdp.grid_shape is None or mdp.horizon is not None or mdp.state_action_features:
+            raise ValueError(
+                "env: expected a discounted grid world with state features (grid_shape set)"
+            )
+        self.mdp = mdp
+        self.horizon = check_positive_int(horizon, "horizon")
+        self.feature_names = tuple(f"colour {k}" for k in range(mdp.n_features))
+        rng = as_rng(seed)
+        weights = rng.normal(size=(check_positive_int(n_trajectories, "n_trajectories"),
+                                   mdp.n_features))  # fmt: skip
+        Q = value_iteration(mdp, unambiguous_batch(mdp, mdp.reward(weights))).Q
+        self.trajectories = [
+            self.rollout(greedy_policy(Q[i]), int(rng.integers(mdp.n_states)), rng)
+            for i in range(len(weights))
+        ]
+        self.features = trajectory_features(mdp, self.trajectories)
+
+    def rollout(self, policy: np.ndarray, start: int, rng) -> Trajectory:
+        """One path of ``horizon`` steps of an ``(S, A)`` policy from cell ``start``."""
+        initial = np.zeros(self.mdp.n_states)
+        initial[start] = 1.0
+        return rollouts(self.mdp.replace(initial=initial), policy, 1, self.horizon, rng)[0]
+
+    def step_features(self, trajectory: Trajectory) -> np.ndarray:
+        """``(T, d)`` discounted features of each step, ``gamma^t phi(s_t)``."""
+        discount = self.mdp.gamma ** np.arange(len(trajectory.states))
+        return discount[:, None] * self.mdp.features[trajectory.states]
+
+    def neighbours(self, cell: int) -> dict[int, int]:
+        """``{next cell: action}`` of every action from ``cell`` (the most likely outcome).
+
+        Where several actions reach the same cell (a move into a wall, or staying), the
+        highest-numbered one is kept, so staying put is the ``stay`` action.
+        """
+        rows = self.mdp.transitions[cell * self.mdp.n_actions : (cell + 1) * self.mdp.n_actions]
+        reached = {}
+        for action in reversed(range(self.mdp.n_actions)):
+            row = rows[[action]]
+            target = int(row.indices[np.argmax(row.data)])
+            reached.setdefault(target, action)
+        return reached
+
+    def describe(self) -> dict:
+        """Grid size, each cell's colour and the palette."""
+        rows, cols = self.mdp.grid_shape
+        colours = np.argmax(self.mdp.features, axis=1).tolist()
+        return {
+            "kind": "grid", "rows": rows, "cols": cols, "colours": colours,
+            "palette": [_PALETTE[k % len(_PALETTE)] for k in range(self.mdp.n_features)],
+            "actions": list(ACTION_NAMES),
+        }  # fmt: skip
+
+    def display(self, index: int) -> dict:
+        """The path of pool trajectory ``index``."""
+        return {"cells": self.trajectories[index].states.tolist()}
+
+    def text(self, index: int) -> str:
+        """The path as cells."""
+        return path_text(self.mdp, self.trajectories[index].states)
+
+
+def path_text(mdp: TabularMDP, cells) -> str:
+    """A path written as ``(row, col)`` cells."""
+    cols = mdp.grid_shape[1]
+    return " ".join(f"({c // cols},{c % cols})" for c in np.asarray(cells).tolist())
+
+
+def _png(frame: np.ndarray) -> str:
+    from PIL import Image
+
+    buffer = io.BytesIO()
+    Image.fromarray(frame).save(buffer, format="PNG", optimize=True)
+    return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
+
+
+class MountainCarDomain:
+    """MountainCarContinuous-v0 trajectories of held controls, shown as rendered frames.
+
+    Args:
+        seed: Seed of the pool.
+        n_trajectories: Pool size N.
+        horizon: Steps per trajectory.
+        frame_every: Render every k-th step.
+        frame_width: Width in pixels of the frames sent to the page.
+    """
+
+    name = "mountain_car"
+    feature_names = ("final position", "highest position", "mean speed", "effort")
+    query_kinds = CHOICE_KINDS
+    default_beta = 1.0
+
+    def __init__(
+        self,
+        seed: int = 0,
+        n_trajectories: int = 24,
+        horizon: int = 200,
+        frame_every: int = 10,
+        frame_width: int = 240,
+    ) -> None:
+        import os
+
+        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")  # frames only, no sound device
+        import gymnasium
+
+        from rewardlearn.envs.gym_domain import GymQueryDomain, mountain_car_features
+
+        try:
+            env = gymnasium.make("MountainCarContinuous-v0", render_mode="rgb_array")
+            env.reset(seed=0)
+            env.render()
+        except Exception as error:  # gymnasium raises its own DependencyNotInstalled
+            raise ImportError(
+                f"mountain_car frames are rendered with pygame: pip install pygame ({error})"
+            ) from None
+        domain = GymQueryDomain(env, mountain_car_features, horizon=horizon, rng=seed)
+        rng = as_rng(seed)
+        self.controls = rng.uniform(-1.0, 1.0, size=(n_trajectories, domain.n_controls))
+        self.features = domain.features(self.controls, seed=seed)
+        self._display = []
+        for index, controls in enumerate(self.controls):
+            env.reset(seed=seed + index)  # the seeds GymQueryDomain.features used
+            frames = []
+            for t, action in enumerate(domain._actions(controls)):
+                if t % frame_every == 0:
+                    frames.append(_png(_shrink(env.render(), frame_width)))
+                *_, terminated, truncated, _ = env.step(action.astype(np.float32))
+                if terminated or truncated:
+                    break
+            frames.append(_png(_shrink(env.render(), frame_width)))
+            self._display.append({"frames": frames})
+        env.close()
+
+    def describe(self) -> dict:
+        """Frames carry everything; nothing else to draw."""
+        return {"kind": "frames", "fps": 10}
+
+    def display(self, index: int) -> dict:
+        """PNG data URLs of the frames of trajectory ``index``."""
+        return self._display[index]
+
+    def text(self, index: int) -> str:
+        """The features, in words."""
+        values = ", ".join(
+            f"{name} {value:+.2f}"
+            for name, value in zip(self.feature_names, self.features[index], strict=True)
+        )
+        return f"normalised {values}"
+
+
+def _shrink(frame: np.ndarray, width: int) -> np.ndarray:
+    step = max(1, frame.shape[1] // width)
+    return np.ascontiguousarray(frame[::step, ::step])
+
+
+@functools.lru_cache(maxsize=8)
+def make_domain(name: str, seed: int = 0):
+    """The domain called ``name`` with pool seed ``seed`` (built once, then shared)."""
+    if name == "driver":
+        return DriverDomain(seed)
+    if name == "mountain_car":
+        return MountainCarDomain(seed)
+    from rewardlearn.envs.registry import registered
+
+    grids = {spec.id for spec in registered()} | set(_GRID_ALIASES)
+    if name in grids:
+        return GridDomain(name, seed)
+    raise ValueError(
+        f"env: unknown domain {name!r}; expected one of {', '.join(DOMAINS)} or a registered "
+        "grid environment (rewardlearn envs)"
+    )

@@ -1,0 +1,215 @@
+"""A belief that grows one answer at a time: resample-move sequential Monte Carlo.
+
+Interactive learning updates the belief after every answer while a person waits, so the
+update must cost milliseconds, not a fresh MCMC run. A :class:`ParticleBelief` keeps n
+equally weighted particles. Each update (Chopin 2002, "resample-move"):
+
+1. weights every particle by the likelihood of the new feedback only;
+2. resamples them (systematic resampling, Kitagawa 1996), so the weights are equal again;
+3. moves every particle by a few Metropolis-Hastings steps that leave the full posterior
+   (prior times all feedback so far) invariant, restoring the diversity resampling lost.
+
+Choice-family feedback of the same kind is pooled into one item before moving, so the cost
+of a move grows with the number of answers only through one matrix product. Given the same
+generator, an update is deterministic: replaying stored answers rebuilds the same belief.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn.feedback.base import Feedback
+from rewardlearn.feedback.choices import Choice, Ranking
+from rewardlearn.feedback.demonstrations import Demonstration
+from rewardlearn.feedback.grounded import Critique
+from rewardlearn.inference import mh
+from rewardlearn.inference.belief import unit_sphere
+
+__all__ = ["ParticleBelief", "particle_belief", "pool_feedback", "systematic_resample"]
+
+
+def systematic_resample(rng: np.random.Generator, log_weights: np.ndarray) -> np.ndarray:
+    """Indices ``(n,)`` of n particles drawn in proportion to ``exp(log_weights)``.
+
+    One uniform offset and n evenly spaced points through the weights' cumulative sum: the
+    lowest-variance of the standard schemes (Kitagawa 1996).
+    """
+    weights = np.exp(log_weights - np.max(log_weights))
+    cumulative = np.cumsum(weights)
+    cumulative /= cumulative[-1]
+    n = len(log_weights)
+    points = (rng.random() + np.arange(n)) / n
+    return np.minimum(np.searchsorted(cumulative, points, side="right"), n - 1)
+
+
+def _pool_key(item: Feedback):
+    if type(item) is Critique:
+        return (Critique, id(item.mdp), item.beta)
+    if type(item) is Demonstration:
+        return (Demonstration, id(item.mdp), item.beta, item.horizon)
+    if type(item) is Ranking or not isinstance(item, Choice) or item.chosen is None:
+        return None  # rankings may differ in length; others are kept as they are
+    extras = tuple((name, getattr(item, name)) for name in ("model", "tie") if hasattr(item, name))
+    return (type(item), item.options.shape[1:], item.beta, extras)
+
+
+def pool_feedback(feedback: Sequence[Feedback]) -> list[Feedback]:
+    """The same likelihood with fewer items: answers of one kind become one item.
+
+    Answered choices of the same type, number of options, rationality and model are
+    concatenated, and so are critiques and demonstrations in the same MDP (one planning
+    pass then serves them all); everything else is kept as it is. The summed
+    log-likelihood is unchanged.
+    """
+    groups: dict = {}
+    kept: list[Feedback] = []
+    for item in feedback:
+        key = _pool_key(item)
+        if key is None:
+            kept.append(item)
+        else:
+            groups.setdefault(key, []).append(item)
+    for items in groups.values():
+        first = items[0]
+        if len(items) == 1:
+            kept.append(first)
+        elif type(first) is Critique:
+            kept.append(Critique(
+                first.mdp, *(np.concatenate([getattr(item, name) for item in items])
+                             for name in ("states", "actions", "good")),
+                beta=first.beta,
+            ))  # fmt: skip
+        elif type(first) is Demonstration:
+            trajectories = [t for item in items for t in item.trajectories]
+            kept.append(
+                Demonstration(first.mdp, trajectories, beta=first.beta, horizon=first.horizon)
+            )
+        else:
+            kept.append(_concatenated(items))
+    return kept
+
+
+def _concatenated(items: Sequence[Choice]) -> Choice:
+    options = np.concatenate([item.options for item in items])
+    chosen = np.concatenate([item.chosen for item in items])
+    return replace(items[0], options=options, chosen=chosen)
+
+
+def _log_target(prior, feedback: Sequence[Feedback]):
+    def log_density(W: np.ndarray, aux):
+        total = prior.log_density(W)
+        for item in feedback:
+            total = total + item.log_likelihood(W)
+        return total, aux
+
+    return log_density
+
+
+@dataclass(frozen=True, eq=False)
+class ParticleBelief:
+    """Equally weighted particles of the reward weights.
+
+    Attributes:
+        samples: ``(n, d)`` the particles.
+        feedback: All feedback conditioned on, in the order given.
+        prior: The prior (:func:`rewardlearn.inference.unit_sphere` or ``gaussian``).
+        moves: Metropolis-Hastings steps per update.
+        step_size: Proposal scale of the next update's moves (adapted towards an
+            acceptance rate of 0.3 between updates).
+        acceptance_rate: Fraction of the last update's moves that were accepted.
+    """
+
+    samples: np.ndarray
+    feedback: tuple
+    prior: object
+    moves: int = 10
+    step_size: float = 0.3
+    acceptance_rate: float = float("nan")
+
+    @property
+    def n_features(self) -> int:
+        """Feature dimension d."""
+        return self.samples.shape[1]
+
+    def mean(self) -> np.ndarray:
+        """Posterior mean ``(d,)``."""
+        return self.samples.mean(axis=0)
+
+    def interval(self, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+        """Equal-tailed credible interval of each weight: ``(low (d,), high (d,))``."""
+        if not 0.0 < level < 1.0:
+            raise ValueError(f"level: expected a probability in (0, 1), got {level}")
+        tail = (1.0 - level) / 2.0
+        low, high = np.quantile(self.samples, [tail, 1.0 - tail], axis=0)
+        return low, high
+
+    def update(self, more_feedback, *, rng=None) -> ParticleBelief:
+        """The belief after more feedback (an item or a sequence of items).
+
+        Args:
+            more_feedback: New answered feedback.
+            rng: Seed or generator; the same one gives the same belief.
+        """
+        more = [more_feedback] if isinstance(more_feedback, Feedback) else list(more_feedback)
+        if not more:
+            return self
+        if any(item.n_features != self.n_features for item in more):
+            raise ValueError(f"more_feedback: every item must have {self.n_features} features")
+        generator = as_rng(rng)
+        log_weights = np.zeros(len(self.samples))
+        for item in more:
+            log_weights = log_weights + item.log_likelihood(self.samples)
+        if not np.isfinite(log_weights).any():
+            raise ValueError("more_feedback: impossible under every particle")
+        samples = self.samples[systematic_resample(generator, log_weights)]
+        feedback = (*self.feedback, *more)
+        log_density = _log_target(self.prior, pool_feedback(feedback))
+        propose = self.prior.proposal()
+        state = mh.init(samples, log_density, step_size=self.step_size)
+        accepted = 0.0
+        for _ in range(self.moves):
+            state, info = mh.step(generator, state, log_density, propose)
+            accepted += float(info.accepted.mean())
+        rate = accepted / self.moves if self.moves else float("nan")
+        # one Robbins-Monro-style nudge per update, outside the moves, keeps them reversible
+        step = self.step_size * float(np.exp(rate - 0.3)) if self.moves else self.step_size
+        return ParticleBelief(
+            samples=state.position, feedback=feedback, prior=self.prior, moves=self.moves,
+            step_size=float(np.clip(step, 1e-3, 2.0)), acceptance_rate=rate,
+        )  # fmt: skip
+
+
+def particle_belief(
+    d: int | None = None,
+    *,
+    prior=None,
+    n_particles: int = 500,
+    moves: int = 10,
+    step_size: float = 0.3,
+    rng=None,
+) -> ParticleBelief:
+    """The prior as particles, ready for :meth:`ParticleBelief.update`.
+
+    Args:
+        d: Feature dimension (for the default prior, uniform on the unit sphere).
+        prior: A prior with ``sample``, ``log_density`` and ``proposal`` (overrides d).
+        n_particles: Number of particles n.
+        moves: Metropolis-Hastings steps per update.
+        step_size: Initial proposal scale.
+        rng: Seed or generator for the prior draws.
+    """
+    if prior is None:
+        if d is None:
+            raise ValueError("d: give the feature dimension or a prior")
+        prior = unit_sphere(d)
+    if not step_size > 0:
+        raise ValueError(f"step_size: expected a positive proposal scale, got {step_size}")
+    moves = int(moves)
+    if moves < 0:
+        raise ValueError(f"moves: expected a non-negative integer, got {moves}")
+    samples = prior.sample(as_rng(rng), check_positive_int(n_particles, "n_particles"))
+    return ParticleBelief(samples, (), prior, moves=moves, step_size=float(step_size))
