@@ -1,0 +1,229 @@
+"""The web page where a person answers queries: a FastAPI app over a session store.
+
+Routes (every API answer is JSON; errors are ``{"error": message}`` with a 4xx status):
+
+- ``GET /``: start page; ``POST /api/sessions`` (optional body ``{"query": kind}``) starts a
+  session and returns its token and page address ``/s/{token}``.
+- ``GET /s/{token}``: the session's page.
+- ``GET /api/sessions/{token}``: progress, the estimate and the pending query.
+- ``POST /api/sessions/{token}/answers`` with ``{"query_id": id, "answer": {...}}``: stores
+  the answer (committed before the reply), learns from it and returns the new state.
+- ``GET /api/sessions/{token}/domain``: what the page needs to draw the trajectories.
+- ``GET /api/sessions/{token}/feedback.jsonl``: the session as a feedback dataset.
+
+Nothing outside the package's static folder and the session store is read or written.
+"""
+
+import json
+import os
+from importlib import resources
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from rewardlearn.humans.domains import make_domain
+from rewardlearn.humans.interactive import InvalidAnswerError, SessionManager
+from rewardlearn.humans.store import (
+    AlreadyAnsweredError,
+    SessionStore,
+    UnknownQueryError,
+    UnknownSessionError,
+)
+
+if TYPE_CHECKING:
+    import fastapi
+
+__all__ = ["MAX_BODY_BYTES", "create_app", "serve"]
+
+MAX_BODY_BYTES = 65_536
+"""Largest request body accepted (an answer is a few hundred bytes)."""
+
+_SECURITY_HEADERS = {
+    "X-Content-Type-Options": "nosniff",
+    "Referrer-Policy": "no-referrer",  # the token is in the address: never send it on
+    "X-Frame-Options": "DENY",
+    "Content-Security-Policy": (
+        "default-src 'self'; img-src 'self' data:; style-src 'self'; script-src 'self'"
+    ),
+}
+
+
+def _import_fastapi():
+    try:
+        import fastapi
+        import fastapi.responses
+        import fastapi.staticfiles
+    except ImportError as error:
+        raise ImportError(
+            f"the web page needs the 'web' extra: pip install 'rewardlearn[web]' ({error})"
+        ) from None
+    return fastapi
+
+
+def _static() -> Path:
+    return Path(str(resources.files("rewardlearn.web") / "static"))
+
+
+def create_app(
+    store: "SessionStore | str | os.PathLike", settings: "dict | None" = None
+) -> "fastapi.FastAPI":
+    """The FastAPI application.
+
+    Args:
+        store: A :class:`SessionStore` or the path of its SQLite file.
+        settings: Defaults of new sessions (``env``, ``query``, ``acquisition``, ``queries``,
+            ...; see :data:`rewardlearn.humans.DEFAULT_SETTINGS`).
+    """
+    fastapi = _import_fastapi()
+    from fastapi import Request
+    from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
+    from fastapi.staticfiles import StaticFiles
+
+    if not isinstance(store, SessionStore):
+        store = SessionStore(store)
+    manager = SessionManager(store, settings)
+    app = fastapi.FastAPI(title="rewardlearn", docs_url=None, redoc_url=None, openapi_url=None)
+    app.state.manager = manager
+    static = _static()
+
+    def error(status: int, message: str) -> JSONResponse:
+        return JSONResponse({"error": message}, status_code=status)
+
+    @app.middleware("http")
+    async def headers(request, call_next):
+        declared = request.headers.get("content-length")
+        if declared is not None and (not declared.isdigit() or int(declared) > MAX_BODY_BYTES):
+            response = error(413, f"body: larger than {MAX_BODY_BYTES} bytes")
+        else:
+            response = await call_next(request)
+        response.headers.update(_SECURITY_HEADERS)
+        if request.url.path.startswith("/api/"):
+            response.headers["Cache-Control"] = "no-store"
+        return response
+
+    @app.exception_handler(UnknownSessionError)
+    def unknown_session(request, exception):
+        return error(404, "token: no session has this token")
+
+    @app.exception_handler(UnknownQueryError)
+    def unknown_query(request, exception):
+        return error(404, f"query_id: this session has no query {exception.args[0]!r}")
+
+    @app.exception_handler(AlreadyAnsweredError)
+    def replayed(request, exception):
+        return error(409, str(exception))
+
+    @app.exception_handler(InvalidAnswerError)
+    def invalid(request, exception):
+        return error(422, str(exception))
+
+    async def json_body(request, *, required: bool):
+        raw = await request.body()
+        if len(raw) > MAX_BODY_BYTES:
+            return None, error(413, f"body: larger than {MAX_BODY_BYTES} bytes")
+        if not raw.strip():
+            if required:
+                return None, error(400, "body: expected a JSON object, got an empty body")
+            return {}, None
+        try:
+            body = json.loads(raw)
+        except (UnicodeDecodeError, json.JSONDecodeError) as failure:
+            return None, error(400, f"body: not JSON ({failure})")
+        if not isinstance(body, dict):
+            return None, error(400, f"body: expected a JSON object, got {type(body).__name__}")
+        return body, None
+
+    @app.get("/", include_in_schema=False)
+    def start_page():
+        return FileResponse(static / "start.html", media_type="text/html")
+
+    @app.get("/api/config")
+    def config():
+        defaults = manager.defaults
+        domain = make_domain(defaults["env"], int(defaults["pool_seed"]))
+        return {"env": defaults["env"], "query": defaults["query"],
+                "query_kinds": list(domain.query_kinds), "acquisition": defaults["acquisition"],
+                "queries": defaults["queries"]}  # fmt: skip
+
+    @app.post("/api/sessions", status_code=201)
+    async def create_session(request: Request):
+        body, failure = await json_body(request, required=False)
+        if failure is not None:
+            return failure
+        unknown = sorted(set(body) - {"query"})
+        if unknown:
+            return error(422, f"body: unexpected field(s) {unknown}; a session takes 'query'")
+        query = body.get("query", manager.defaults["query"])
+        domain = make_domain(manager.defaults["env"], int(manager.defaults["pool_seed"]))
+        if query not in domain.query_kinds:
+            return error(422, f"query: expected one of {', '.join(domain.query_kinds)}")
+        token = await _in_thread(manager.create, query=query)
+        return JSONResponse({"token": token, "url": f"/s/{token}"}, status_code=201)
+
+    @app.get("/s/{token}", include_in_schema=False)
+    def session_page(token: str):
+        store.settings(token)  # an unknown token is a 404, not an empty page
+        return FileResponse(static / "session.html", media_type="text/html")
+
+    @app.get("/api/sessions/{token}")
+    def state(token: str):
+        return manager.state(token)
+
+    @app.get("/api/sessions/{token}/domain")
+    def domain(token: str):
+        settings = store.settings(token)
+        return make_domain(settings["env"], int(settings["pool_seed"])).describe()
+
+    @app.post("/api/sessions/{token}/answers")
+    async def answer(token: str, request: Request):
+        body, failure = await json_body(request, required=True)
+        if failure is not None:
+            return failure
+        unknown = sorted(set(body) - {"query_id", "answer"})
+        missing = sorted({"query_id", "answer"} - set(body))
+        if unknown or missing:
+            return error(
+                422, "body: expected exactly the fields 'query_id' and 'answer'"
+                f"{f'; unexpected {unknown}' if unknown else ''}"
+                f"{f'; missing {missing}' if missing else ''}",
+            )  # fmt: skip
+        query_id = body["query_id"]
+        if isinstance(query_id, bool) or not isinstance(query_id, int):
+            return error(422, f"query_id: expected an integer, got {query_id!r}")
+        return await _in_thread(manager.answer, token, query_id, body["answer"])
+
+    @app.get("/api/sessions/{token}/feedback.jsonl")
+    def export(token: str):
+        text = manager.export(token)
+        return PlainTextResponse(
+            text, media_type="application/x-ndjson",
+            headers={"Content-Disposition": 'attachment; filename="feedback.jsonl"'},
+        )  # fmt: skip
+
+    app.mount("/static", StaticFiles(directory=static), name="static")
+    return app
+
+
+async def _in_thread(function, *args, **kwargs):
+    """Run blocking work (SQLite commits, belief updates) off the event loop."""
+    from starlette.concurrency import run_in_threadpool
+
+    return await run_in_threadpool(function, *args, **kwargs)
+
+
+def serve(
+    store: "str | os.PathLike",
+    settings: "dict | None" = None,
+    *,
+    host: str = "127.0.0.1",
+    port: int = 8000,
+    log_level: str = "warning",
+) -> None:
+    """Run the app under uvicorn until interrupted (listens on loopback by default)."""
+    app = create_app(store, settings)
+    try:
+        import uvicorn
+    except ImportError as error:
+        raise ImportError(
+            f"serving needs the 'web' extra: pip install 'rewardlearn[web]' ({error})"
+        ) from None
+    uvicorn.run(app, host=host, port=port, log_level=log_level)
