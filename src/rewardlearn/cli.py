@@ -76,7 +76,49 @@ def _parser() -> argparse.ArgumentParser:
     active.add_argument("--out", type=Path, default=Path("experiment-output"))
 
     commands.add_parser("envs", help="list the registered environments")
+
+    serve = commands.add_parser(
+        "serve", help="run the web page where a person answers queries (needs the 'web' extra)"
+    )
+    _session_arguments(serve)
+    serve.add_argument("--host", default="127.0.0.1", help="address to listen on (loopback)")
+    serve.add_argument("--port", type=int, default=8000)
+
+    ask = commands.add_parser("ask", help="answer a session's queries in the terminal")
+    _session_arguments(ask)
+    ask.add_argument("--session", default=None, help="token of a session to resume")
+    ask.add_argument("--export", type=Path, default=None, help="write the feedback here at the end")
+
+    export = commands.add_parser("export", help="write a stored session's feedback dataset")
+    export.add_argument("--db", type=Path, default=Path(DEFAULT_DB), help="the session store")
+    export.add_argument("--session", required=True, help="token of the session")
+    export.add_argument("--out", type=Path, required=True, help="the JSON-lines file to write")
     return parser
+
+
+DEFAULT_DB = "rewardlearn-sessions.db"
+
+
+def _session_arguments(parser: argparse.ArgumentParser) -> None:
+    from rewardlearn.active import ACQUISITIONS
+    from rewardlearn.humans.domains import DOMAINS, QUERY_KINDS
+
+    parser.add_argument(
+        "--env", default="driver", help=f"query domain: {', '.join(DOMAINS)} or a registered grid"
+    )
+    parser.add_argument("--query", default="comparison", choices=QUERY_KINDS)
+    parser.add_argument("--acquisition", default="mutual_information", choices=sorted(ACQUISITIONS))
+    parser.add_argument("--queries", type=int, default=20, help="questions per session")
+    parser.add_argument("--beta", type=float, default=None, help="rationality of the person")
+    parser.add_argument("--db", type=Path, default=Path(DEFAULT_DB), help="the session store")
+
+
+def _session_settings(arguments: argparse.Namespace) -> dict:
+    settings = {"env": arguments.env, "query": arguments.query,
+                "acquisition": arguments.acquisition, "queries": arguments.queries}  # fmt: skip
+    if arguments.beta is not None:
+        settings["beta"] = arguments.beta
+    return settings
 
 
 def _world_arguments(parser: argparse.ArgumentParser) -> None:
@@ -99,6 +141,12 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _learn_posterior(arguments)
         if arguments.command == "experiment":
             return _experiment_active(arguments)
+        if arguments.command == "serve":
+            return _serve(arguments)
+        if arguments.command == "ask":
+            return _ask(arguments)
+        if arguments.command == "export":
+            return _export(arguments)
         return _demo(arguments)
     except (ValueError, ImportError, OSError) as error:
         print(f"rewardlearn {arguments.command}: {error}", file=sys.stderr)
@@ -131,7 +179,11 @@ def _learn_posterior(arguments: argparse.Namespace) -> int:
     from rewardlearn import inference
 
     console = Console()
-    mdp = rl.envs.make(arguments.env) if arguments.env else None
+    metadata = fb.feedback_metadata(arguments.feedback)
+    env = arguments.env
+    if env is None and metadata.get("env") in {spec.id for spec in rl.envs.registered()}:
+        env = metadata["env"]  # the environment a session's answers were given in
+    mdp = rl.envs.make(env) if env else None
     items = fb.load_feedback(arguments.feedback, mdp=mdp)
     if not items:
         raise ValueError(f"--feedback: {arguments.feedback} holds no feedback")
@@ -146,8 +198,11 @@ def _learn_posterior(arguments: argparse.Namespace) -> int:
             diagnostics = {"rhat": np.full(d, np.nan), "ess": np.full(d, np.nan)}
             console.print("R-hat and ESS need arviz: pip install 'rewardlearn[bayes]'")
     low, high = np.quantile(belief.samples, [0.025, 0.975], axis=0)
+    names = metadata.get("features")
+    if not (isinstance(names, list) and len(names) == d):
+        names = [f"w[{i}]" for i in range(d)]
     rows = [
-        (f"w[{i}]", f"{m:+.3f}  [{lo:+.3f}, {hi:+.3f}]  R-hat {r:.3f}  ESS {e:.0f}")
+        (str(names[i]), f"{m:+.3f}  [{lo:+.3f}, {hi:+.3f}]  R-hat {r:.3f}  ESS {e:.0f}")
         for i, (m, lo, hi, r, e) in enumerate(
             zip(belief.mean(), low, high, diagnostics["rhat"], diagnostics["ess"], strict=True)
         )
@@ -161,7 +216,7 @@ def _learn_posterior(arguments: argparse.Namespace) -> int:
     figure = Figure(figsize=(2.6 * d, 2.4), layout="constrained")
     for i, ax in enumerate(figure.subplots(1, d, squeeze=False)[0]):
         ax.hist(belief.samples[:, i], bins=40, color="tab:blue")
-        ax.set_title(f"w[{i}]")
+        ax.set_title(str(names[i]))
         ax.set_yticks([])
     console.print(f"wrote {plotting.save_figure(figure, arguments.out / 'marginals.png')}")
     return 0
@@ -425,3 +480,73 @@ def _demo_plots(world: _World, learned: dict, out: Path) -> list[Path]:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+def _serve(arguments: argparse.Namespace) -> int:
+    from rewardlearn.humans import SessionManager
+    from rewardlearn.web import serve
+
+    settings = _session_settings(arguments)
+    SessionManager(arguments.db, settings)  # bad settings fail here, before listening
+    where = f"http://{arguments.host}:{arguments.port}/"
+    if arguments.host not in ("127.0.0.1", "localhost", "::1"):
+        print(f"warning: listening on {arguments.host}, reachable from other machines")
+    print(f"rewardlearn serve: {where} (sessions in {arguments.db}); Ctrl-C stops", flush=True)
+    serve(arguments.db, settings, host=arguments.host, port=arguments.port)
+    return 0
+
+
+def _ask(arguments: argparse.Namespace) -> int:
+    from rewardlearn.humans import SessionManager
+    from rewardlearn.humans.interactive import InvalidAnswerError
+    from rewardlearn.humans.store import AlreadyAnsweredError
+    from rewardlearn.humans.terminal import parse, render, render_estimate
+
+    manager = SessionManager(arguments.db, _session_settings(arguments))
+    token = arguments.session or manager.create()
+    resume = f"rewardlearn ask --db {arguments.db} --session {token}"
+    print(f"session {token}\n(resume later with: {resume})\n")
+    state = manager.state(token)
+    domain = manager._domain(manager.store.settings(token))
+    while state["query"] is not None:
+        print(render(state, domain))
+        try:
+            text = input("> ")
+        except (EOFError, KeyboardInterrupt):
+            print(f"\nStopped; every answer given is saved. Resume with: {resume}")
+            return 0
+        try:
+            state = manager.answer(token, state["query"]["id"], parse(text, state["query"], domain))
+        except AlreadyAnsweredError:
+            state = manager.state(token)  # answered elsewhere (the web page, say)
+        except (InvalidAnswerError, ValueError) as error:
+            print(f"  not an answer: {error}")
+            continue
+        print("saved. Current estimate (mean [95% interval]):")
+        print(render_estimate(state) + "\n")
+    print(render(state, domain))
+    if arguments.export is not None:
+        arguments.export.parent.mkdir(parents=True, exist_ok=True)
+        from rewardlearn.data.io import atomic_write_text
+
+        atomic_write_text(arguments.export, manager.export(token))
+        print(f"wrote {arguments.export}")
+    return 0
+
+
+def _export(arguments: argparse.Namespace) -> int:
+    from rewardlearn.data.io import atomic_write_text
+    from rewardlearn.humans import SessionManager, SessionStore
+
+    if not arguments.db.exists():
+        raise ValueError(f"--db: no session store at {arguments.db}")
+    store = SessionStore(arguments.db)
+    try:
+        settings = store.settings(arguments.session)
+    except KeyError:
+        raise ValueError(f"--session: {arguments.db} has no session with this token") from None
+    manager = SessionManager(store, {k: settings[k] for k in ("env", "query")})
+    arguments.out.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(arguments.out, manager.export(arguments.session))
+    print(f"wrote {arguments.out} ({len(manager.feedback(arguments.session))} feedback items)")
+    return 0

@@ -1,6 +1,7 @@
 """People in the loop: simulated teachers now, real ones through the same interface."""
 
 from rewardlearn.humans.bpref import BPrefAnswers, BPrefTeacher
+from rewardlearn.humans.interactive import DEFAULT_SETTINGS, InvalidAnswerError, SessionManager
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
     SessionStore,
@@ -10,11 +11,14 @@ from rewardlearn.humans.store import (
 from rewardlearn.humans.teachers import BoltzmannTeacher, PerfectTeacher
 
 __all__ = [
+    "DEFAULT_SETTINGS",
     "AlreadyAnsweredError",
     "BPrefAnswers",
     "BPrefTeacher",
     "BoltzmannTeacher",
+    "InvalidAnswerError",
     "PerfectTeacher",
+    "SessionManager",
     "SessionStore",
     "UnknownQueryError",
     "UnknownSessionError",
