@@ -23,7 +23,7 @@ from __future__ import annotations
 import functools
 import itertools
 import threading
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -52,9 +52,19 @@ DEFAULT_SETTINGS = {
     "options": 3,
     "particles": 400,
     "moves": 8,
+    "scoring_samples": 200,
     "pool_seed": 0,
 }
-"""Settings of a new session; ``seed`` is drawn per session unless given."""
+"""Settings of a new session; ``seed`` (of the particles and of every random choice) is
+drawn per session unless given.
+
+``env`` and ``query``: the domain and the kind of query; ``acquisition``: a name from
+:data:`rewardlearn.active.ACQUISITIONS`; ``queries``: questions per session; ``beta``: the
+person's rationality (None: the domain's default); ``tie``: Davidson's propensity for "about
+equal"; ``options``: K for choices and rankings; ``particles``: size of the belief;
+``moves``: Metropolis-Hastings moves per answer; ``scoring_samples``: particles the
+acquisition function sees; ``pool_seed``: the seed of the domain's trajectories.
+"""
 
 
 class InvalidAnswerError(ValueError):
@@ -63,10 +73,27 @@ class InvalidAnswerError(ValueError):
 
 @dataclass
 class _Live:
-    """What a session holds in memory: its belief and how many answers it has seen."""
+    """What a session holds in memory, kept in step with the store.
 
+    Attributes:
+        settings: The session's settings.
+        belief: The belief after the answers seen so far.
+        last_answered: Id of the last answered query seen (-1: none).
+        n_answers: Answers seen, skips included.
+        n_skipped: Skips among them.
+        n_queries: Queries seen, the pending one included.
+        pending: Id of the unanswered query, or None.
+        used: Pool indices of every query seen (not asked again).
+    """
+
+    settings: dict
     belief: ParticleBelief
-    n_answers: int
+    last_answered: int = -1
+    n_answers: int = 0
+    n_skipped: int = 0
+    n_queries: int = 0
+    pending: int | None = None
+    used: set = field(default_factory=set)
 
 
 def _is_int(value) -> bool:
@@ -91,7 +118,8 @@ def _check_settings(settings: dict) -> dict:
             f"not {merged['query']!r}"
         )
     _acquisition(merged["acquisition"])
-    for name, low in (("queries", 1), ("particles", 10), ("moves", 0), ("options", 2)):
+    for name, low in (("queries", 1), ("particles", 10), ("moves", 0), ("options", 2),
+                      ("scoring_samples", 10)):  # fmt: skip
         if not _is_int(merged[name]) or merged[name] < low:
             raise ValueError(f"{name}: expected an integer >= {low}, got {merged[name]!r}")
     if merged["options"] > len(domain.features):
@@ -144,22 +172,34 @@ class SessionManager:
         return make_domain(settings["env"], int(settings["pool_seed"]))
 
     def _session(self, token: str) -> _Live:
-        """The in-memory session, brought up to date with the store's answers."""
-        settings = self.store.settings(token)
+        """The in-memory session, brought up to date with what the store holds.
+
+        Reads only what is new since the last call, so an answer costs the same late in a
+        session as early; answers given elsewhere (another process on the same store) are
+        picked up the same way.
+        """
         live = self._live.get(token)
-        stored = self.store.answers(token)
         if live is None:
+            settings = self.store.settings(token)
             belief = particle_belief(
                 len(self._domain(settings).feature_names), n_particles=settings["particles"],
                 moves=settings["moves"], rng=np.random.default_rng([settings["seed"], 0]),
             )  # fmt: skip
-            live = _Live(belief, 0)
-        for query_id, record, answer in stored[live.n_answers :]:
-            item = self._feedback(settings, record, answer)
-            if item is not None:
-                generator = np.random.default_rng([settings["seed"], query_id + 1, 1])
+            live = _Live(settings, belief)
+        for query_id, record in self.store.queries(token, after=live.n_queries - 1):
+            live.n_queries = query_id + 1
+            if "pool_index" in record:
+                live.used.add(record["pool_index"])
+        for query_id, record, answer in self.store.answers(token, after=live.last_answered):
+            item = self._feedback(live.settings, record, answer)
+            if item is None:
+                live.n_skipped += 1
+            else:
+                generator = np.random.default_rng([live.settings["seed"], query_id + 1, 1])
                 live.belief = live.belief.update(item, rng=generator)
+            live.last_answered = query_id
             live.n_answers += 1
+        live.pending = live.n_queries - 1 if live.n_queries > live.n_answers else None
         self._live[token] = live
         return live
 
@@ -171,25 +211,32 @@ class SessionManager:
 
     def _ensure_query(self, token: str, live: _Live) -> int | None:
         """The pending query's id, adding the next one if none is pending (None when done)."""
-        pending = self.store.next_query(token)
-        if pending is not None:
-            return pending
-        settings = self.store.settings(token)
-        asked = self.store.queries(token)
-        if len(asked) >= settings["queries"]:
+        if live.pending is not None:
+            return live.pending
+        settings = live.settings
+        if live.n_queries >= settings["queries"]:
             return None
-        record = self._next_record(settings, live.belief, asked)
-        return None if record is None else self.store.add_query(token, record)
+        record = self._next_record(settings, live.belief, live.n_queries, live.used)
+        if record is None:
+            return None
+        live.pending = self.store.add_query(token, record)
+        live.n_queries = live.pending + 1
+        if "pool_index" in record:
+            live.used.add(record["pool_index"])
+        return live.pending
 
-    def _next_record(self, settings: dict, belief: ParticleBelief, asked) -> dict | None:
+    def _next_record(
+        self, settings: dict, belief: ParticleBelief, n_asked: int, used: set
+    ) -> dict | None:
         kind = settings["query"]
-        rng = np.random.default_rng([settings["seed"], len(asked), 2])
+        rng = np.random.default_rng([settings["seed"], n_asked, 2])
         domain = self._domain(settings)
         if kind in CHOICE_KINDS:
             pool = self._pool(settings)
-            scores = score(pool, belief.samples, settings["acquisition"], rng=rng)
-            used = [record["pool_index"] for _, record in asked]
-            scores[used] = -np.inf
+            # an evenly spaced subset: resampled particles are ordered by their ancestors
+            stride = -(-len(belief.samples) // settings["scoring_samples"])
+            scores = score(pool, belief.samples[::stride], settings["acquisition"], rng=rng)
+            scores[list(used)] = -np.inf
             if not np.isfinite(scores).any():
                 return None  # every query of the pool was asked
             best = int(np.argmax(scores))
@@ -237,45 +284,42 @@ class SessionManager:
             AlreadyAnsweredError: For a query answered before (a replay; nothing changes).
             InvalidAnswerError: For an answer that does not fit the query.
         """
-        settings = self.store.settings(token)
         with self._lock(token):
             live = self._session(token)
             record = self.store.query(token, query_id)  # unknown ids raise here
-            if self.store.next_query(token) != query_id:
+            if live.pending != query_id:
                 raise AlreadyAnsweredError(f"query {query_id} of this session is already answered")
-            normalised = _normalise(settings, self._domain(settings), record, answer)
+            normalised = _normalise(live.settings, self._domain(live.settings), record, answer)
             self.store.answer(token, query_id, normalised)  # durable; replays raise here
             live = self._session(token)
             self._ensure_query(token, live)
-            return self._state(token, settings, live)
+            return self._state(token, live)
 
     def state(self, token: str) -> dict:
         """Everything a front end shows: progress, the estimate and the pending query."""
-        settings = self.store.settings(token)
         with self._lock(token):
             live = self._session(token)
             self._ensure_query(token, live)
-            return self._state(token, settings, live)
+            return self._state(token, live)
 
     def belief(self, token: str) -> ParticleBelief:
         """The session's current belief."""
         with self._lock(token):
             return self._session(token).belief
 
-    def _state(self, token: str, settings: dict, live: _Live) -> dict:
+    def _state(self, token: str, live: _Live) -> dict:
+        settings = live.settings
         domain = self._domain(settings)
         belief = live.belief
         low, high = belief.interval(0.95)
-        pending = self.store.next_query(token)
-        answers = self.store.answers(token)
-        skipped = sum(1 for _, _, answer in answers if answer == {"skip": True})
+        pending, skipped = live.pending, live.n_skipped
         query = None
         if pending is not None:
             query = _display(domain, self.store.query(token, pending))
             query["id"] = pending
         return {
             "env": settings["env"], "query_kind": settings["query"],
-            "acquisition": settings["acquisition"], "answered": len(answers) - skipped,
+            "acquisition": settings["acquisition"], "answered": live.n_answers - skipped,
             "skipped": skipped, "total": settings["queries"], "done": pending is None,
             "features": list(domain.feature_names),
             "estimate": {"mean": belief.mean().tolist(), "low": low.tolist(),

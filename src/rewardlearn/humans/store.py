@@ -179,22 +179,34 @@ class SessionStore:
         )
         return int(rows[0][0]) if rows else None
 
-    def answers(self, token: str) -> list[tuple[int, dict, object]]:
-        """``(query id, query, answer)`` of every answered query, in the order asked."""
+    def answers(self, token: str, *, after: int = -1) -> list[tuple[int, dict, object]]:
+        """``(query id, query, answer)`` of every answered query, in the order asked.
+
+        Args:
+            token: The session.
+            after: Only queries with a larger id (to read what is new since a given one).
+        """
         self._check_session(token)
         rows = self._read(
             "SELECT q.query_id, q.record, a.chosen FROM queries q JOIN answers a "
             "ON a.token = q.token AND a.query_id = q.query_id "
-            "WHERE q.token = ? ORDER BY q.query_id",
-            (token,),
+            "WHERE q.token = ? AND q.query_id > ? ORDER BY q.query_id",
+            (token, int(after)),
         )
         return [(int(i), json.loads(record), json.loads(chosen)) for i, record, chosen in rows]
 
-    def queries(self, token: str) -> list[tuple[int, dict]]:
-        """``(query id, query)`` of every query of the session, answered or not, in order."""
+    def queries(self, token: str, *, after: int = -1) -> list[tuple[int, dict]]:
+        """``(query id, query)`` of the session's queries, answered or not, in order.
+
+        Args:
+            token: The session.
+            after: Only queries with a larger id.
+        """
         self._check_session(token)
         rows = self._read(
-            "SELECT query_id, record FROM queries WHERE token = ? ORDER BY query_id", (token,)
+            "SELECT query_id, record FROM queries WHERE token = ? AND query_id > ? "
+            "ORDER BY query_id",
+            (token, int(after)),
         )
         return [(int(i), json.loads(record)) for i, record in rows]
 

@@ -16,6 +16,7 @@ Nothing outside the package's static folder and the session store is read or wri
 
 import json
 import os
+import time
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -87,18 +88,6 @@ def create_app(
 
     def error(status: int, message: str) -> JSONResponse:
         return JSONResponse({"error": message}, status_code=status)
-
-    @app.middleware("http")
-    async def headers(request, call_next):
-        declared = request.headers.get("content-length")
-        if declared is not None and (not declared.isdigit() or int(declared) > MAX_BODY_BYTES):
-            response = error(413, f"body: larger than {MAX_BODY_BYTES} bytes")
-        else:
-            response = await call_next(request)
-        response.headers.update(_SECURITY_HEADERS)
-        if request.url.path.startswith("/api/"):
-            response.headers["Cache-Control"] = "no-store"
-        return response
 
     @app.exception_handler(UnknownSessionError)
     def unknown_session(request, exception):
@@ -200,7 +189,50 @@ def create_app(
         )  # fmt: skip
 
     app.mount("/static", StaticFiles(directory=static), name="static")
+    app.add_middleware(_Headers)
     return app
+
+
+class _Headers:
+    """Headers on every reply, as pure ASGI middleware (no per-request task or stream).
+
+    Security headers everywhere, ``no-store`` on the API, the time spent in the app as
+    ``Server-Timing``, and a 413 for a declared body that is too large.
+    """
+
+    def __init__(self, app) -> None:
+        self.app = app
+
+    async def __call__(self, scope, receive, send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        started = time.perf_counter()
+        headers = dict(scope["headers"])
+        declared = headers.get(b"content-length", b"0")
+        if not declared.isdigit() or int(declared) > MAX_BODY_BYTES:
+            from starlette.responses import JSONResponse
+
+            reply = JSONResponse({"error": f"body: larger than {MAX_BODY_BYTES} bytes"}, 413)
+            await reply(scope, receive, self._decorated(send, scope, started))
+            return
+        await self.app(scope, receive, self._decorated(send, scope, started))
+
+    @staticmethod
+    def _decorated(send, scope, started: float):
+        api = scope["path"].startswith("/api/")
+
+        async def send_with_headers(message) -> None:
+            if message["type"] == "http.response.start":
+                extra = [(k.lower().encode(), v.encode()) for k, v in _SECURITY_HEADERS.items()]
+                if api:
+                    extra.append((b"cache-control", b"no-store"))
+                elapsed = (time.perf_counter() - started) * 1e3
+                extra.append((b"server-timing", f"app;dur={elapsed:.2f}".encode()))
+                message = {**message, "headers": [*message.get("headers", []), *extra]}
+            await send(message)
+
+        return send_with_headers
 
 
 async def _in_thread(function, *args, **kwargs):

@@ -1,0 +1,7 @@
+"""``python -m rewardlearn``: the same as the ``rewardlearn`` command."""
+
+import sys
+
+from rewardlearn.cli import main
+
+sys.exit(main())

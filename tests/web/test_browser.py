@@ -1,0 +1,142 @@
+"""A person's session in a real browser (Debian's chromium, driven by Playwright).
+
+Skipped where chromium or Playwright is missing, unless REWARDLEARN_BROWSER_TESTS=required
+(as in CI), where their absence fails the test.
+"""
+
+import io
+import os
+import re
+import shutil
+
+import numpy as np
+import pytest
+from servers import free_port, start_server, stop_server
+
+from rewardlearn.humans import SessionStore
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+REQUIRED = os.environ.get("REWARDLEARN_BROWSER_TESTS") == "required"
+
+
+def _browser_or_skip():
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        if REQUIRED:
+            raise
+        pytest.skip("playwright is not installed")
+    if not os.path.exists(CHROMIUM):
+        if REQUIRED:
+            pytest.fail(f"chromium is required but missing at {CHROMIUM}")
+        pytest.skip("chromium is not installed (apt-get install chromium)")
+    return sync_playwright
+
+
+@pytest.fixture
+def browser():
+    sync_playwright = _browser_or_skip()
+    with sync_playwright() as playwright:
+        launched = playwright.chromium.launch(
+            executable_path=CHROMIUM,
+            args=["--no-sandbox", "--disable-gpu", "--disable-background-networking"],
+        )
+        yield launched
+        launched.close()
+
+
+def wait_for_answers(page, n: int) -> None:
+    from playwright.sync_api import expect
+
+    expect(page.locator("#progress")).to_have_text(re.compile(f"^{n} answered"), timeout=20_000)
+
+
+def query_id(page) -> int:
+    return int(page.get_attribute("#query", "data-query-id"))
+
+
+def not_blank(png: bytes) -> tuple[int, float]:
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).reshape(-1, 3)
+    return len(np.unique(pixels, axis=0)), float(pixels.std())
+
+
+def test_a_whole_session_survives_a_server_crash(browser, tmp_path):
+    db, port = tmp_path / "sessions.db", free_port()
+    settings = ("--env", "driver", "--query", "comparison", "--queries", "8")
+    server = start_server(db, port, *settings)
+    try:
+        page = browser.new_page(viewport={"width": 1200, "height": 800})
+        errors = []
+        page.on("pageerror", lambda error: errors.append(str(error)))
+        page.goto(f"http://127.0.0.1:{port}/")
+        page.click("#start")
+        page.wait_for_selector("[data-answer='0']")
+        token = page.url.rsplit("/", 1)[1]
+        page.wait_for_timeout(500)  # let the animations draw
+        shot = page.screenshot()
+        colours, spread = not_blank(shot)
+        assert colours > 50 and spread > 20, (colours, spread)
+        canvas = page.locator("canvas.driver").first.screenshot()
+        assert not_blank(canvas)[0] > 5  # the road, the lanes and the cars are drawn
+
+        page.click("[data-answer='0']")  # A, by mouse
+        wait_for_answers(page, 1)
+        page.keyboard.press("ArrowRight")  # highlight B ...
+        page.keyboard.press(" ")  # ... and give it
+        wait_for_answers(page, 2)
+        page.click("[data-answer='equal']")
+        wait_for_answers(page, 3)
+        pending = query_id(page)
+
+        stop_server(server)  # killed mid-session, with a query on screen
+        page.keyboard.press("ArrowDown")  # "about equal", typed while the server is down
+        from playwright.sync_api import expect
+
+        expect(page.locator("#status")).to_contain_text("kept", timeout=10_000)
+        server = start_server(db, port, *settings)  # the page's retry now gets through
+        wait_for_answers(page, 4)
+        assert query_id(page) == pending + 1
+        page.keyboard.press("ArrowLeft")
+        page.keyboard.press("ArrowLeft")
+        page.keyboard.press("Enter")  # A, by keyboard
+        wait_for_answers(page, 5)
+        resumed_at = query_id(page)
+
+        page.reload()  # a fresh page resumes where the session is
+        wait_for_answers(page, 5)
+        assert query_id(page) == resumed_at
+        assert errors == []
+    finally:
+        stop_server(server)
+    store = SessionStore(db)
+    assert [a for _, _, a in store.answers(token)] == [
+        {"choice": 0}, {"choice": 1}, {"choice": 2}, {"choice": 2}, {"choice": 0}
+    ]  # every answer, once, in order  # fmt: skip
+    assert store.next_query(token) == resumed_at
+
+
+def test_grid_queries_are_answered_by_clicks_and_keys(browser, tmp_path):
+    db, port = tmp_path / "sessions.db", free_port()
+    server = start_server(db, port, "--env", "gridworld", "--queries", "4")
+    try:
+        page = browser.new_page(viewport={"width": 1200, "height": 800})
+        page.goto(f"http://127.0.0.1:{port}/")
+        page.select_option("#query-kind", "demonstration")
+        page.click("#start")
+        page.wait_for_selector("svg.grid")
+        token = page.url.rsplit("/", 1)[1]
+        store = SessionStore(db)
+        start = store.query(token, 0)["start"]
+        cols = 5
+        target = start + 1 if start % cols < cols - 1 else start - 1
+        page.click(f"svg.grid rect[data-cell='{target}']")  # a click extends the path
+        page.keyboard.press(" ")  # stay put for a step
+        page.keyboard.press("Enter")
+        wait_for_answers(page, 1)
+        assert store.answers(token)[0][2] == {"path": [start, target, target]}
+        shot = page.screenshot()
+        assert not_blank(shot)[0] > 50
+    finally:
+        stop_server(server)
