@@ -209,3 +209,19 @@ def test_a_simulated_person_teaches_the_planted_weights_through_the_api(tmp_path
     samples = client.app.state.manager.belief(token).samples
     alignment = float(np.mean(samples @ truth / np.linalg.norm(samples, axis=1)))
     assert alignment > 0.9, alignment  # 0.97 on average over seeds; random queries: 0.82
+
+
+def test_gymnasium_tasks_are_shown_as_rendered_frames(tmp_path):
+    pytest.importorskip("pygame")
+    import base64
+    import io
+
+    from PIL import Image
+
+    client = client_for(tmp_path / "s.db", env="mountain_car")
+    token, state = start(client)
+    frames = state["query"]["options"][0]["frames"]
+    assert len(frames) > 5 and all(f.startswith("data:image/png;base64,") for f in frames)
+    image = np.asarray(Image.open(io.BytesIO(base64.b64decode(frames[0].split(",", 1)[1]))))
+    assert image.ndim == 3 and len(np.unique(image.reshape(-1, image.shape[-1]), axis=0)) > 2
+    assert client.get(f"/api/sessions/{token}/domain").json()["kind"] == "frames"
