@@ -1,9 +1,9 @@
 """rewardlearn: learn what people want from how they behave and what they say.
 
 The subpackages are importable as attributes: ``envs``, ``planning``, ``data``, ``metrics``,
-``algorithms``, ``feedback``, ``inference``, ``active``, ``humans`` and ``teaching``. Importing
-rewardlearn loads numpy and scipy only; plotting, the command line, gymnasium and torch load
-when first used.
+``algorithms``, ``feedback``, ``inference``, ``active``, ``humans``, ``teaching`` and ``web``
+(the browser front end, imported on first use). Importing rewardlearn loads numpy and scipy
+only; plotting, the command line, the web app, gymnasium and torch load when first used.
 """
 
 from rewardlearn import (
@@ -22,6 +22,15 @@ from rewardlearn.exceptions import ConvergenceWarning
 
 __version__ = "0.1.0"
 
+
+def __getattr__(name: str):
+    if name == "web":  # FastAPI is an optional extra: import the front end on first use
+        import importlib
+
+        return importlib.import_module("rewardlearn.web")
+    raise AttributeError(f"module 'rewardlearn' has no attribute {name!r}")
+
+
 __all__ = [
     "ConvergenceWarning",
     "__version__",
@@ -35,4 +44,5 @@ __all__ = [
     "metrics",
     "planning",
     "teaching",
+    "web",
 ]
