@@ -140,3 +140,37 @@ def test_grid_queries_are_answered_by_clicks_and_keys(browser, tmp_path):
         assert not_blank(shot)[0] > 50
     finally:
         stop_server(server)
+
+
+def test_rankings_critiques_and_e_stops_by_keyboard(browser, tmp_path):
+    db, port = tmp_path / "sessions.db", free_port()
+    server = start_server(db, port, "--env", "gridworld", "--queries", "3")
+    store = SessionStore(db)
+    try:
+        page = browser.new_page(viewport={"width": 1200, "height": 900})
+        expected = {}
+        for kind, keys, answer in (
+            ("ranking", ["3", "1", "Enter"], {"order": [2, 0, 1]}),  # the last place is implied
+            ("critique", ["ArrowRight", " ", "ArrowRight", "ArrowRight", " ", "Enter"],
+             {"bad": [1, 3]}),
+            ("estop", [" "], None),  # stopped wherever the playback was
+        ):  # fmt: skip
+            page.goto(f"http://127.0.0.1:{port}/")
+            page.select_option("#query-kind", kind)
+            page.click("#start")
+            page.wait_for_selector("#controls button")
+            token = page.url.rsplit("/", 1)[1]
+            if kind == "estop":
+                page.wait_for_timeout(1200)  # let the robot take a couple of steps
+            for key in keys:
+                page.keyboard.press(key)
+            wait_for_answers(page, 1)
+            expected[token] = answer
+    finally:
+        stop_server(server)
+    for token, answer in expected.items():
+        (stored,) = [a for _, _, a in store.answers(token)]
+        if answer is None:
+            assert stored["stop"] is not None and stored["stop"] >= 1
+        else:
+            assert stored == answer

@@ -271,7 +271,7 @@ function skipButton() {
 }
 
 function showOptions(query, stage) {
-  const row = element("div", {class: "options"});
+  const row = element("div", {class: query.options.length > 2 ? "options compact" : "options"});
   const drawings = query.options.map((option, i) => {
     const card = element("figure", {class: "option", "data-option": i});
     const drawing = drawOption(option, `option ${LETTERS[i]}`);
@@ -330,7 +330,7 @@ function renderRanking(query, stage, controls) {
   const submit = button("Submit ranking (Enter)", () => {
     if (order.length === query.options.length) send({order: [...order]});
   }, {"data-answer": "submit", disabled: ""});
-  const redraw = () => {
+  let redraw = () => {
     list.replaceChildren(...order.map((i) => {
       const item = element("li", {draggable: "true", "data-option": i}, `${LETTERS[i]}: ${query.texts[i]}`);
       item.addEventListener("dragstart", (event) => event.dataTransfer.setData("text/plain", String(i)));
@@ -353,9 +353,21 @@ function renderRanking(query, stage, controls) {
     });
     submit.disabled = order.length !== query.options.length;
   };
-  const pick = (i) => { if (!order.includes(i)) { order.push(i); redraw(); } };
+  const pick = (i) => {
+    if (order.includes(i)) return;
+    order.push(i);
+    if (order.length === query.options.length - 1) {  // the last place is then implied
+      order.push(query.options.findIndex((_, j) => !order.includes(j)));
+    }
+    redraw();
+  };
   const buttons = query.options.map((_, i) =>
     button(`Next best: ${LETTERS[i]} (${i + 1})`, () => pick(i), {"data-rank": String(i)}));
+  const redrawButtons = redraw;
+  redraw = () => {
+    redrawButtons();
+    buttons.forEach((b, i) => { b.disabled = order.includes(i); });
+  };
   drawings.forEach(({card}, i) => card.addEventListener("click", () => pick(i)));
   buttons.forEach((b) => controls.appendChild(b));
   controls.appendChild(button("Undo (Backspace)", () => { order.pop(); redraw(); }, {class: "quiet"}));
