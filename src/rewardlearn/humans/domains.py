@@ -228,7 +228,8 @@ class MountainCarDomain:
     ) -> None:
         import os
 
-        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")  # frames only, no sound device
+        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")  # frames only: no sound device,
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # and no window
         import gymnasium
 
         from rewardlearn.envs.gym_domain import GymQueryDomain, mountain_car_features
