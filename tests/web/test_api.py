@@ -225,3 +225,12 @@ def test_gymnasium_tasks_are_shown_as_rendered_frames(tmp_path):
     image = np.asarray(Image.open(io.BytesIO(base64.b64decode(frames[0].split(",", 1)[1]))))
     assert image.ndim == 3 and len(np.unique(image.reshape(-1, image.shape[-1]), axis=0)) > 2
     assert client.get(f"/api/sessions/{token}/domain").json()["kind"] == "frames"
+
+
+def test_only_the_query_kinds_an_acquisition_can_score_are_offered(tmp_path):
+    client = client_for(tmp_path / "s.db", acquisition="volume_removal_rss17")
+    assert client.get("/api/config").json()["query_kinds"] == ["comparison"]
+    refused = client.post("/api/sessions", json={"query": "ranking"})
+    assert refused.status_code == 422 and "expected one of comparison" in refused.json()["error"]
+    with pytest.raises(ValueError, match="pairwise"):
+        create_app(tmp_path / "t.db", {"acquisition": "volume_removal_rss17", "query": "choice"})

@@ -40,7 +40,7 @@ from rewardlearn.inference.particles import ParticleBelief, particle_belief
 from rewardlearn.planning._arrays import unambiguous_batch
 from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
 
-__all__ = ["DEFAULT_SETTINGS", "InvalidAnswerError", "SessionManager"]
+__all__ = ["DEFAULT_SETTINGS", "InvalidAnswerError", "SessionManager", "query_kinds"]
 
 DEFAULT_SETTINGS = {
     "env": "driver",
@@ -65,6 +65,14 @@ equal"; ``options``: K for choices and rankings; ``particles``: size of the beli
 ``moves``: Metropolis-Hastings moves per answer; ``scoring_samples``: particles the
 acquisition function sees; ``pool_seed``: the seed of the domain's trajectories.
 """
+
+
+def query_kinds(env: str, acquisition: str, pool_seed: int = 0) -> tuple[str, ...]:
+    """The kinds of query a session in ``env`` with this acquisition function can ask."""
+    kinds = make_domain(env, int(pool_seed)).query_kinds
+    if acquisition == "volume_removal_rss17":  # its formula needs two options
+        return tuple(kind for kind in kinds if kind not in ("choice", "ranking"))
+    return kinds
 
 
 class InvalidAnswerError(ValueError):
@@ -118,6 +126,13 @@ def _check_settings(settings: dict) -> dict:
             f"not {merged['query']!r}"
         )
     _acquisition(merged["acquisition"])
+    if merged["query"] not in query_kinds(
+        merged["env"], merged["acquisition"], merged["pool_seed"]
+    ):
+        raise ValueError(
+            f"acquisition: {merged['acquisition']} is defined for pairwise queries, not "
+            f"{merged['query']!r}"
+        )
     for name, low in (("queries", 1), ("particles", 10), ("moves", 0), ("options", 2),
                       ("scoring_samples", 10)):  # fmt: skip
         if not _is_int(merged[name]) or merged[name] < low:

@@ -22,7 +22,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rewardlearn.humans.domains import make_domain
-from rewardlearn.humans.interactive import InvalidAnswerError, SessionManager
+from rewardlearn.humans.interactive import InvalidAnswerError, SessionManager, query_kinds
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
     SessionStore,
@@ -82,6 +82,9 @@ def create_app(
     if not isinstance(store, SessionStore):
         store = SessionStore(store)
     manager = SessionManager(store, settings)
+    kinds = query_kinds(
+        manager.defaults["env"], manager.defaults["acquisition"], manager.defaults["pool_seed"]
+    )
     app = fastapi.FastAPI(title="rewardlearn", docs_url=None, redoc_url=None, openapi_url=None)
     app.state.manager = manager
     static = _static()
@@ -128,10 +131,8 @@ def create_app(
     @app.get("/api/config")
     def config():
         defaults = manager.defaults
-        domain = make_domain(defaults["env"], int(defaults["pool_seed"]))
-        return {"env": defaults["env"], "query": defaults["query"],
-                "query_kinds": list(domain.query_kinds), "acquisition": defaults["acquisition"],
-                "queries": defaults["queries"]}  # fmt: skip
+        return {"env": defaults["env"], "query": defaults["query"], "query_kinds": list(kinds),
+                "acquisition": defaults["acquisition"], "queries": defaults["queries"]}  # fmt: skip
 
     @app.post("/api/sessions", status_code=201)
     async def create_session(request: Request):
@@ -142,9 +143,8 @@ def create_app(
         if unknown:
             return error(422, f"body: unexpected field(s) {unknown}; a session takes 'query'")
         query = body.get("query", manager.defaults["query"])
-        domain = make_domain(manager.defaults["env"], int(manager.defaults["pool_seed"]))
-        if query not in domain.query_kinds:
-            return error(422, f"query: expected one of {', '.join(domain.query_kinds)}")
+        if not isinstance(query, str) or query not in kinds:
+            return error(422, f"query: expected one of {', '.join(kinds)}, got {query!r}")
         token = await _in_thread(manager.create, query=query)
         return JSONResponse({"token": token, "url": f"/s/{token}"}, status_code=201)
 
