@@ -151,6 +151,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (ValueError, ImportError, OSError) as error:
         print(f"rewardlearn {arguments.command}: {error}", file=sys.stderr)
         return 2
+    except KeyError as error:  # an unknown session token or query id
+        from rewardlearn.humans.store import UnknownQueryError, UnknownSessionError
+
+        if isinstance(error, UnknownSessionError):
+            print(f"rewardlearn {arguments.command}: no session has this token", file=sys.stderr)
+            return 2
+        if isinstance(error, UnknownQueryError):
+            print(f"rewardlearn {arguments.command}: no query {error.args[0]!r}", file=sys.stderr)
+            return 2
+        raise
 
 
 def _list_envs() -> int:
@@ -478,10 +488,6 @@ def _demo_plots(world: _World, learned: dict, out: Path) -> list[Path]:
     ]  # fmt: skip
 
 
-if __name__ == "__main__":
-    sys.exit(main())
-
-
 def _serve(arguments: argparse.Namespace) -> int:
     from rewardlearn.humans import SessionManager
     from rewardlearn.web import serve
@@ -516,10 +522,17 @@ def _ask(arguments: argparse.Namespace) -> int:
             print(f"\nStopped; every answer given is saved. Resume with: {resume}")
             return 0
         try:
-            state = manager.answer(token, state["query"]["id"], parse(text, state["query"], domain))
+            answer = parse(text, state["query"], domain)
+        except ValueError as error:
+            print(f"  not an answer: {error}")
+            continue
+        try:
+            state = manager.answer(token, state["query"]["id"], answer)
         except AlreadyAnsweredError:
-            state = manager.state(token)  # answered elsewhere (the web page, say)
-        except (InvalidAnswerError, ValueError) as error:
+            print("  this question was answered elsewhere (the web page, say); moving on")
+            state = manager.state(token)
+            continue
+        except InvalidAnswerError as error:
             print(f"  not an answer: {error}")
             continue
         print("saved. Current estimate (mean [95% interval]):")
@@ -550,3 +563,7 @@ def _export(arguments: argparse.Namespace) -> int:
     atomic_write_text(arguments.out, manager.export(arguments.session))
     print(f"wrote {arguments.out} ({len(manager.feedback(arguments.session))} feedback items)")
     return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -104,3 +104,23 @@ def test_concurrent_answers_are_neither_lost_nor_duplicated(tmp_path):
     for token, ids in sessions:
         assert [a for _, _, a in store.answers(token)] == [i % 2 for i in ids]
         assert store.next_query(token) is None
+
+
+def test_two_processes_on_one_store_add_one_next_query(tmp_path):
+    from rewardlearn.humans import SessionManager
+
+    path, settings = tmp_path / "sessions.db", {"env": "gridworld", "particles": 50}
+    serving = SessionManager(SessionStore(path), settings)
+    asking = SessionManager(SessionStore(path), settings)  # rewardlearn ask on the same file
+    token = serving.create()
+    asking.state(token)
+    serving.store.answer(token, 0, {"choice": 0})  # committed; no next query yet
+    first, second = serving._session(token), asking._session(token)
+    assert first.pending is None and second.pending is None
+    added = serving._ensure_query(token, first)
+    assert asking._ensure_query(token, second) == added  # found, not added again
+    assert [i for i, _ in serving.store.queries(token)] == [0, 1]
+    fresh = SessionManager(SessionStore(path), settings)
+    state = fresh.answer(token, added, {"choice": 1})
+    assert state["answered"] == 2 and state["query"]["id"] == 2
+    assert serving.state(token) == state  # the other process catches up

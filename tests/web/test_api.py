@@ -112,7 +112,19 @@ def test_bad_requests_get_a_4xx_with_a_message_and_change_nothing(tmp_path):
 
     refused(400, "not JSON", content=b"{not json", headers={"content-type": "application/json"})
     refused(400, "expected a JSON object", json=[1, 2])
-    refused(400, "empty body", content=b"")
+    refused(400, "empty body", content=b"", headers={"content-type": "application/json"})
+    refused(415, "Content-Type: application/json", content=b'{"query_id": 0}')
+    refused(400, "not JSON", content=b"[" * 30_000, headers={"content-type": "application/json"})
+    refused(400, "not JSON", content=b'{"query_id": ' + b"9" * 5000 + b"}",
+            headers={"content-type": "application/json"})  # fmt: skip
+    refused(404, "no query", json={"query_id": 2**63, "answer": {"choice": 0}})
+    refused(404, "no query", json={"query_id": -(2**70), "answer": {"choice": 0}})
+
+    def chunks():
+        for _ in range(100):
+            yield b" " * 1000
+
+    refused(413, "larger than", content=chunks(), headers={"content-type": "application/json"})
     refused(422, "missing ['answer']", json={"query_id": query_id})
     refused(422, "unexpected ['extra']", json={"query_id": query_id, "answer": {}, "extra": 1})
     refused(422, "query_id: expected an integer", json={"query_id": "0", "answer": {"choice": 0}})
@@ -130,6 +142,8 @@ def test_bad_requests_get_a_4xx_with_a_message_and_change_nothing(tmp_path):
     refused(409, "already answered", json={"query_id": query_id, "answer": {"choice": 0}})
     store = SessionStore(tmp_path / "s.db")
     assert [a for _, _, a in store.answers(token)] == [{"choice": 1}]  # the replay changed nothing
+    assert "error" in client.get("/no/such/page").json()
+    assert client.put(f"/api/sessions/{token}").status_code == 405
     for path in ("/api/sessions/nope", "/api/sessions/nope/domain", "/s/nope",
                  "/api/sessions/nope/feedback.jsonl"):  # fmt: skip
         response = client.get(path)
@@ -234,3 +248,11 @@ def test_only_the_query_kinds_an_acquisition_can_score_are_offered(tmp_path):
     assert refused.status_code == 422 and "expected one of comparison" in refused.json()["error"]
     with pytest.raises(ValueError, match="pairwise"):
         create_app(tmp_path / "t.db", {"acquisition": "volume_removal_rss17", "query": "choice"})
+
+
+def test_a_loopback_server_refuses_other_host_names(tmp_path):
+    app = create_app(tmp_path / "s.db", allowed_hosts=["127.0.0.1", "localhost"])
+    client = TestClient(app, base_url="http://127.0.0.1:8000")
+    assert client.get("/api/config").status_code == 200
+    rebound = client.get("/api/config", headers={"host": "attacker.example:8000"})
+    assert rebound.status_code == 400

@@ -174,3 +174,36 @@ def test_rankings_critiques_and_e_stops_by_keyboard(browser, tmp_path):
             assert stored["stop"] is not None and stored["stop"] >= 1
         else:
             assert stored == answer
+
+
+def test_a_held_key_answers_once_and_a_reload_keeps_an_unsent_answer(browser, tmp_path):
+    db, port = tmp_path / "sessions.db", free_port()
+    settings = ("--env", "driver", "--queries", "6")
+    server = start_server(db, port, *settings)
+    try:
+        page = browser.new_page()
+        page.goto(f"http://127.0.0.1:{port}/")
+        page.click("#start")
+        page.wait_for_selector("[data-answer='0']")
+        token = page.url.rsplit("/", 1)[1]
+        page.keyboard.down("ArrowDown")  # "about equal" ...
+        wait_for_answers(page, 1)
+        for _ in range(3):
+            page.keyboard.down("ArrowDown")  # ... held: the browser repeats the key
+        page.keyboard.up("ArrowDown")
+        page.wait_for_timeout(1500)
+        wait_for_answers(page, 1)
+
+        stop_server(server)
+        page.click("[data-answer='1']")  # answered while the server is down ...
+        from playwright.sync_api import expect
+
+        expect(page.locator("#status")).to_contain_text("kept", timeout=10_000)
+        address = page.url
+        page.goto("about:blank")  # ... and the page left before it got through
+        server = start_server(db, port, *settings)
+        page.goto(address)  # back later: the page sends what it kept
+        wait_for_answers(page, 2)
+    finally:
+        stop_server(server)
+    assert [a for _, _, a in SessionStore(db).answers(token)] == [{"choice": 2}, {"choice": 1}]

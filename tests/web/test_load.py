@@ -16,6 +16,16 @@ httpx = pytest.importorskip("httpx")
 CLIENTS, ANSWERS = 50, 20
 
 
+async def post_as_the_page_does(client, url, body):
+    """POST, resending after a dropped connection (the page keeps the answer and retries)."""
+    for _ in range(5):
+        try:
+            return await client.post(url, json=body)
+        except httpx.TransportError:
+            await asyncio.sleep(0.2)
+    return await client.post(url, json=body)
+
+
 async def person(client, rng, acknowledged):
     token = (await client.post("/api/sessions", json={})).json()["token"]
     state = (await client.get(f"/api/sessions/{token}")).json()
@@ -24,10 +34,13 @@ async def person(client, rng, acknowledged):
         choice = int(rng.integers(3))
         answer = {"choice": "equal" if choice == 2 else choice}
         body = {"query_id": state["query"]["id"], "answer": answer}
-        response = await client.post(f"/api/sessions/{token}/answers", json=body)
-        assert response.status_code == 200, response.text
+        response = await post_as_the_page_does(client, f"/api/sessions/{token}/answers", body)
         given.append({"choice": choice})
-        state = response.json()
+        if response.status_code == 409:  # stored before a lost reply, as the page handles it
+            state = (await client.get(f"/api/sessions/{token}")).json()
+        else:
+            assert response.status_code == 200, response.text
+            state = response.json()
         replay = await client.post(f"/api/sessions/{token}/answers", json=body)
         assert replay.status_code == 409  # the same answer again is refused
     assert state["done"] and state["answered"] == ANSWERS

@@ -282,9 +282,13 @@ def _shrink(frame: np.ndarray, width: int) -> np.ndarray:
     return np.ascontiguousarray(frame[::step, ::step])
 
 
-@functools.lru_cache(maxsize=8)
+@functools.cache
 def make_domain(name: str, seed: int = 0):
-    """The domain called ``name`` with pool seed ``seed`` (built once, then shared)."""
+    """The domain called ``name`` with pool seed ``seed`` (built once, then shared).
+
+    Never evicted: a session's feedback refers to its domain's MDP, and a belief replayed
+    from the store must see the same object as the live one.
+    """
     if name == "driver":
         return DriverDomain(seed)
     if name == "mountain_car":

@@ -214,7 +214,7 @@ class SessionManager:
                 live.belief = live.belief.update(item, rng=generator)
             live.last_answered = query_id
             live.n_answers += 1
-        live.pending = live.n_queries - 1 if live.n_queries > live.n_answers else None
+        live.pending = self.store.next_query(token)
         self._live[token] = live
         return live
 
@@ -234,8 +234,10 @@ class SessionManager:
         record = self._next_record(settings, live.belief, live.n_queries, live.used)
         if record is None:
             return None
-        live.pending = self.store.add_query(token, record)
-        live.n_queries = live.pending + 1
+        added = self.store.add_query(token, record, expected_id=live.n_queries)
+        if added is None:  # another process (rewardlearn ask, say) added it first
+            return self._session(token).pending
+        live.pending, live.n_queries = added, added + 1
         if "pool_index" in record:
             live.used.add(record["pool_index"])
         return live.pending

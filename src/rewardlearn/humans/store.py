@@ -111,10 +111,19 @@ class SessionStore:
             raise UnknownSessionError(token)
         return json.loads(rows[0][0])
 
-    def add_query(self, token: str, query: Mapping) -> int:
+    def add_query(
+        self, token: str, query: Mapping, *, expected_id: int | None = None
+    ) -> int | None:
         """Store an unanswered query (a JSON object) for the session; returns its id.
 
         Ids count up from 0 in the order queries are added.
+
+        Args:
+            token: The session.
+            query: The query.
+            expected_id: Add it only as this id and only if every earlier query is answered;
+                otherwise add nothing and return None. Checked in the same transaction as
+                the insert, so two processes that both pick a next query add one.
         """
         self._check_session(token)
         record = json.dumps(dict(query), allow_nan=False)
@@ -124,10 +133,18 @@ class SessionStore:
                 (count,) = self._db.execute(
                     "SELECT COUNT(*) FROM queries WHERE token = ?", (token,)
                 ).fetchone()
+                if expected_id is not None:
+                    (answered,) = self._db.execute(
+                        "SELECT COUNT(*) FROM answers WHERE token = ?", (token,)
+                    ).fetchone()
+                    if count != expected_id or answered != count:
+                        self._db.execute("ROLLBACK")
+                        return None
                 self._db.execute("INSERT INTO queries VALUES (?, ?, ?)", (token, count, record))
                 self._db.execute("COMMIT")
             except BaseException:
-                self._db.execute("ROLLBACK")
+                if self._db.in_transaction:
+                    self._db.execute("ROLLBACK")
                 raise
         return int(count)
 
@@ -139,6 +156,8 @@ class SessionStore:
         """
         self._check_session(token)
         if isinstance(query_id, bool) or not isinstance(query_id, int):
+            raise UnknownQueryError(query_id)
+        if not 0 <= query_id < 2**62:  # beyond SQLite's integers: no such query
             raise UnknownQueryError(query_id)
         rows = self._read(
             "SELECT record FROM queries WHERE token = ? AND query_id = ?", (token, query_id)

@@ -2,8 +2,8 @@
 
 Routes (every API answer is JSON; errors are ``{"error": message}`` with a 4xx status):
 
-- ``GET /``: start page; ``POST /api/sessions`` (optional body ``{"query": kind}``) starts a
-  session and returns its token and page address ``/s/{token}``.
+- ``GET /``: start page; ``POST /api/sessions`` (a JSON body, ``{}`` or ``{"query": kind}``)
+  starts a session and returns its token and page address ``/s/{token}``.
 - ``GET /s/{token}``: the session's page.
 - ``GET /api/sessions/{token}``: progress, the estimate and the pending query.
 - ``POST /api/sessions/{token}/answers`` with ``{"query_id": id, "answer": {...}}``: stores
@@ -11,7 +11,8 @@ Routes (every API answer is JSON; errors are ``{"error": message}`` with a 4xx s
 - ``GET /api/sessions/{token}/domain``: what the page needs to draw the trajectories.
 - ``GET /api/sessions/{token}/feedback.jsonl``: the session as a feedback dataset.
 
-Nothing outside the package's static folder and the session store is read or written.
+Request bodies must be JSON (``Content-Type: application/json``, at most 64 KB). Nothing
+outside the package's static folder and the session store is read or written.
 """
 
 import json
@@ -65,7 +66,10 @@ def _static() -> Path:
 
 
 def create_app(
-    store: "SessionStore | str | os.PathLike", settings: "dict | None" = None
+    store: "SessionStore | str | os.PathLike",
+    settings: "dict | None" = None,
+    *,
+    allowed_hosts: "list[str] | None" = None,
 ) -> "fastapi.FastAPI":
     """The FastAPI application.
 
@@ -73,11 +77,14 @@ def create_app(
         store: A :class:`SessionStore` or the path of its SQLite file.
         settings: Defaults of new sessions (``env``, ``query``, ``acquisition``, ``queries``,
             ...; see :data:`rewardlearn.humans.DEFAULT_SETTINGS`).
+        allowed_hosts: Host names requests may address (others get a 400); None accepts
+            any. :func:`serve` on loopback allows only loopback names.
     """
     fastapi = _import_fastapi()
     from fastapi import Request
     from fastapi.responses import FileResponse, JSONResponse, PlainTextResponse
     from fastapi.staticfiles import StaticFiles
+    from starlette.exceptions import HTTPException as StarletteHTTPException
 
     if not isinstance(store, SessionStore):
         store = SessionStore(store)
@@ -91,6 +98,10 @@ def create_app(
 
     def error(status: int, message: str) -> JSONResponse:
         return JSONResponse({"error": message}, status_code=status)
+
+    @app.exception_handler(StarletteHTTPException)
+    def http_error(request, exception):  # unknown routes, methods, static files
+        return error(exception.status_code, str(exception.detail))
 
     @app.exception_handler(UnknownSessionError)
     def unknown_session(request, exception):
@@ -109,17 +120,27 @@ def create_app(
         return error(422, str(exception))
 
     async def json_body(request, *, required: bool):
-        raw = await request.body()
-        if len(raw) > MAX_BODY_BYTES:
-            return None, error(413, f"body: larger than {MAX_BODY_BYTES} bytes")
+        # a JSON content type: a cross-site form cannot send one without the page's consent
+        content_type = request.headers.get("content-type", "").split(";")[0].strip().lower()
+        if content_type != "application/json":
+            return None, error(415, "body: expected Content-Type: application/json")
+        chunks, size = [], 0
+        async for chunk in request.stream():  # counted as it arrives, chunked bodies too
+            size += len(chunk)
+            if size > MAX_BODY_BYTES:
+                return None, error(413, f"body: larger than {MAX_BODY_BYTES} bytes")
+            chunks.append(chunk)
+        raw = b"".join(chunks)
         if not raw.strip():
             if required:
                 return None, error(400, "body: expected a JSON object, got an empty body")
             return {}, None
         try:
             body = json.loads(raw)
-        except (UnicodeDecodeError, json.JSONDecodeError) as failure:
-            return None, error(400, f"body: not JSON ({failure})")
+        except (UnicodeDecodeError, ValueError, RecursionError) as failure:
+            # JSONDecodeError is a ValueError; so are integers too long to read
+            reason = "nested too deeply" if isinstance(failure, RecursionError) else failure
+            return None, error(400, f"body: not JSON ({reason})")
         if not isinstance(body, dict):
             return None, error(400, f"body: expected a JSON object, got {type(body).__name__}")
         return body, None
@@ -178,6 +199,8 @@ def create_app(
         query_id = body["query_id"]
         if isinstance(query_id, bool) or not isinstance(query_id, int):
             return error(422, f"query_id: expected an integer, got {query_id!r}")
+        if not 0 <= query_id < 2**62:
+            return error(404, f"query_id: this session has no query {query_id}")
         return await _in_thread(manager.answer, token, query_id, body["answer"])
 
     @app.get("/api/sessions/{token}/feedback.jsonl")
@@ -190,6 +213,10 @@ def create_app(
 
     app.mount("/static", StaticFiles(directory=static), name="static")
     app.add_middleware(_Headers)
+    if allowed_hosts is not None:
+        from starlette.middleware.trustedhost import TrustedHostMiddleware
+
+        app.add_middleware(TrustedHostMiddleware, allowed_hosts=allowed_hosts)
     return app
 
 
@@ -251,11 +278,19 @@ def serve(
     log_level: str = "warning",
 ) -> None:
     """Run the app under uvicorn until interrupted (listens on loopback by default)."""
-    app = create_app(store, settings)
+    app = create_app(store, settings, allowed_hosts=_allowed_hosts(host))
     try:
         import uvicorn
     except ImportError as error:
         raise ImportError(
             f"serving needs the 'web' extra: pip install 'rewardlearn[web]' ({error})"
         ) from None
-    uvicorn.run(app, host=host, port=port, log_level=log_level)
+    # a generous keep-alive: under load the loop may be busy when an idle connection times out
+    uvicorn.run(app, host=host, port=port, log_level=log_level, timeout_keep_alive=60)
+
+
+def _allowed_hosts(host: str) -> list[str] | None:
+    """Host names a loopback server answers to: refusing others defeats DNS rebinding."""
+    if host in ("127.0.0.1", "localhost", "::1"):
+        return ["127.0.0.1", "localhost", "[::1]", "::1"]
+    return None

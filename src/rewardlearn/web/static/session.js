@@ -208,10 +208,25 @@ function drawEstimate(state) {
 
 // ---------------------------------------------------------------- answering
 
-async function send(answer) {
-  if (sending || !current || !current.query) return;
+const pendingKey = `rewardlearn:pending:${token}`;
+
+function remember(queryId, answer) {
+  // kept across reloads until the server acknowledges it
+  try { localStorage.setItem(pendingKey, JSON.stringify({query_id: queryId, answer})); } catch (_) {}
+}
+
+function forget() {
+  try { localStorage.removeItem(pendingKey); } catch (_) {}
+}
+
+function remembered() {
+  try { return JSON.parse(localStorage.getItem(pendingKey) || "null"); } catch (_) { return null; }
+}
+
+async function send(answer, queryId = current && current.query ? current.query.id : null) {
+  if (sending || queryId === null) return;
   sending = true;
-  const queryId = current.query.id;
+  remember(queryId, answer);
   setStatus("Saving…");
   for (let attempt = 0; ; attempt += 1) {
     try {
@@ -221,10 +236,11 @@ async function send(answer) {
         body: JSON.stringify({query_id: queryId, answer}),
       });
       const body = await response.json();
+      forget();
       if (response.status === 409) {
-        // stored before a lost reply: the server has it, so move on
+        // stored already: our own answer after a lost reply, or one given in another window
         await refresh();
-        setStatus("Saved.");
+        setStatus("That question had already been answered; here is the next one.");
         break;
       }
       if (!response.ok) {
@@ -244,6 +260,10 @@ async function send(answer) {
   }
   sending = false;
 }
+
+window.addEventListener("beforeunload", (event) => {
+  if (sending) event.preventDefault();  // an answer is not acknowledged yet
+});
 
 function button(text, onClick, attributes = {}) {
   const node = element("button", attributes, text);
@@ -340,6 +360,7 @@ function renderRanking(query, stage, controls) {
         const moved = Number(event.dataTransfer.getData("text/plain"));
         const from = order.indexOf(moved);
         const to = order.indexOf(i);
+        if (from < 0 || to < 0) return;  // not one of the ranked options
         order.splice(from, 1);
         order.splice(to, 0, moved);
         redraw();
@@ -567,26 +588,45 @@ function render(state) {
   keyHandler = renderers[query.kind](query, stage, controls);
 }
 
+async function getJson(url) {
+  // retried while the server is unreachable, so a page opened during a restart recovers
+  for (let attempt = 0; ; attempt += 1) {
+    try {
+      const response = await fetch(url);
+      return {response, body: await response.json()};
+    } catch (failure) {
+      setStatus(`Waiting for the server (try ${attempt + 1})…`);
+      await new Promise((resolve) => setTimeout(resolve, 1000));
+    }
+  }
+}
+
 async function refresh() {
-  const response = await fetch(api);
-  const body = await response.json();
+  const {response, body} = await getJson(api);
   if (!response.ok) { showError(body.error || response.statusText); return; }
+  setStatus("");
   render(body);
 }
 
 document.addEventListener("keydown", (event) => {
   if (sending || !keyHandler || event.altKey || event.ctrlKey || event.metaKey) return;
+  if (event.repeat) { event.preventDefault(); return; }  // a held key answers once
   if (event.target instanceof HTMLSelectElement || event.target instanceof HTMLInputElement) return;
   if (keyHandler(event)) event.preventDefault();
 });
 
 async function main() {
   document.getElementById("export").href = `${api}/feedback.jsonl`;
-  const response = await fetch(`${api}/domain`);
-  const body = await response.json();
+  const {response, body} = await getJson(`${api}/domain`);
   if (!response.ok) { showError(body.error || response.statusText); return; }
   domain = body;
   await refresh();
+  const waiting = remembered();  // an answer given before the page was closed or reloaded
+  if (waiting && current && current.query && waiting.query_id === current.query.id) {
+    await send(waiting.answer, waiting.query_id);
+  } else if (waiting) {
+    forget();
+  }
 }
 
 main();
