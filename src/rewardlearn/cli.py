@@ -509,6 +509,8 @@ def _ask(arguments: argparse.Namespace) -> int:
     from rewardlearn.humans.terminal import parse, render, render_estimate
 
     manager = SessionManager(arguments.db, _session_settings(arguments))
+    if arguments.session is not None:
+        manager.store.settings(arguments.session)  # an unknown token stops here
     token = arguments.session or manager.create()
     resume = f"rewardlearn ask --db {arguments.db} --session {token}"
     print(f"session {token}\n(resume later with: {resume})\n")

@@ -79,5 +79,7 @@ def test_ask_resumes_a_session_and_stops_cleanly(tmp_path):
     assert exported.returncode == 0 and "3 feedback items" in exported.stdout
     missing = rewardlearn("export", "--db", str(db), "--session", "nope", "--out", "x.jsonl")
     assert missing.returncode == 2 and "no session" in missing.stderr
+    unknown = rewardlearn("ask", "--db", str(db), "--session", "nope")
+    assert unknown.returncode == 2 and "no session" in unknown.stderr and not unknown.stdout
     bad = rewardlearn("serve", "--db", str(db), "--env", "driver", "--query", "estop")
     assert bad.returncode == 2 and "offers comparison, choice, ranking" in bad.stderr
