@@ -515,7 +515,7 @@ def _ask(arguments: argparse.Namespace) -> int:
     resume = f"rewardlearn ask --db {arguments.db} --session {token}"
     print(f"session {token}\n(resume later with: {resume})\n")
     state = manager.state(token)
-    domain = manager._domain(manager.store.settings(token))
+    domain = manager.domain(token)
     while state["query"] is not None:
         print(render(state, domain))
         try:

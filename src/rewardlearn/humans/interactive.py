@@ -186,6 +186,10 @@ class SessionManager:
     def _domain(self, settings: dict):
         return make_domain(settings["env"], int(settings["pool_seed"]))
 
+    def domain(self, token: str):
+        """The session's query domain: its trajectories and how they are shown."""
+        return self._domain(self.store.settings(token))
+
     def _session(self, token: str) -> _Live:
         """The in-memory session, brought up to date with what the store holds.
 

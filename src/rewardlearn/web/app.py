@@ -22,7 +22,6 @@ from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from rewardlearn.humans.domains import make_domain
 from rewardlearn.humans.interactive import InvalidAnswerError, SessionManager, query_kinds
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
@@ -180,8 +179,7 @@ def create_app(
 
     @app.get("/api/sessions/{token}/domain")
     def domain(token: str):
-        settings = store.settings(token)
-        return make_domain(settings["env"], int(settings["pool_seed"])).describe()
+        return manager.domain(token).describe()
 
     @app.post("/api/sessions/{token}/answers")
     async def answer(token: str, request: Request):
