@@ -108,7 +108,7 @@ def _is_int(value) -> bool:
     return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
 
 
-def _check_settings(settings: dict) -> dict:
+def _check_settings(settings: dict, *, draw_seed: bool = True) -> dict:
     unknown = sorted(set(settings) - set(DEFAULT_SETTINGS) - {"seed"})
     if unknown:
         raise ValueError(
@@ -143,9 +143,9 @@ def _check_settings(settings: dict) -> dict:
     for name in ("beta", "tie"):
         if not (np.isfinite(merged[name]) and merged[name] > 0):
             raise ValueError(f"{name}: expected a positive number, got {merged[name]!r}")
-    if "seed" not in merged:
+    if "seed" not in merged and draw_seed:
         merged["seed"] = int(np.random.default_rng().integers(2**31))
-    if not _is_int(merged["seed"]):
+    if "seed" in merged and not _is_int(merged["seed"]):
         raise ValueError(f"seed: expected an integer, got {merged['seed']!r}")
     return merged
 
@@ -163,8 +163,7 @@ class SessionManager:
 
     def __init__(self, store: SessionStore | str, defaults: dict | None = None) -> None:
         self.store = store if isinstance(store, SessionStore) else SessionStore(store)
-        self.defaults = _check_settings({**(defaults or {}), "seed": 0})
-        del self.defaults["seed"]
+        self.defaults = _check_settings(dict(defaults or {}), draw_seed=False)
         self._live: dict[str, _Live] = {}
         self._locks: dict[str, threading.Lock] = {}
         self._guard = threading.Lock()
@@ -254,9 +253,8 @@ class SessionManager:
         domain = self._domain(settings)
         if kind in CHOICE_KINDS:
             pool = self._pool(settings)
-            # an evenly spaced subset: resampled particles are ordered by their ancestors
-            stride = -(-len(belief.samples) // settings["scoring_samples"])
-            scores = score(pool, belief.samples[::stride], settings["acquisition"], rng=rng)
+            samples = _spread_subset(belief.samples, settings["scoring_samples"])
+            scores = score(pool, samples, settings["acquisition"], rng=rng)
             scores[list(used)] = -np.inf
             if not np.isfinite(scores).any():
                 return None  # every query of the pool was asked
@@ -271,7 +269,7 @@ class SessionManager:
             if settings["acquisition"] == "random":
                 start = int(rng.integers(mdp.n_states))
             else:
-                samples = belief.samples[:200]
+                samples = _spread_subset(belief.samples, settings["scoring_samples"])
                 rewards = unambiguous_batch(mdp, mdp.reward(belief.mean()[None]))
                 policy = greedy_policy(value_iteration(mdp, rewards).Q[0])
                 start = active_var(mdp, samples, policy).state
@@ -387,6 +385,14 @@ class SessionManager:
             settings["env"], "query": settings["query"], "features": list(domain.feature_names),
         }  # fmt: skip
         return feedback_to_text(self.feedback(token), metadata=metadata)
+
+
+def _spread_subset(samples: np.ndarray, k: int) -> np.ndarray:
+    """About k evenly spaced particles.
+
+    Resampled particles are ordered by their ancestors, so the first k would favour a few.
+    """
+    return samples[:: -(-len(samples) // k)]
 
 
 def _pool_members(settings: dict) -> np.ndarray:
