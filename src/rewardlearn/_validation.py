@@ -7,15 +7,21 @@ fails at the line that made it rather than deep inside a solver.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from numbers import Real
 
 import numpy as np
 
 PROBABILITY_ATOL = 1e-8
 """Tolerance for a probability vector or transition row to count as summing to 1."""
 
+_REAL_KINDS = "biuf"  # numpy dtype kinds read as real numbers: bool, int, uint, float
+
 
 def as_float_array(value, name: str, *, ndim: int | Sequence[int] | None = None) -> np.ndarray:
     """Convert ``value`` to a float64 array, rejecting NaN, inf and the wrong rank.
+
+    Only real numbers are accepted: strings (which numpy would parse), complex numbers
+    (whose imaginary part would be dropped) and other objects raise ``TypeError``.
 
     Args:
         value: Anything ``np.asarray`` accepts.
@@ -26,15 +32,22 @@ def as_float_array(value, name: str, *, ndim: int | Sequence[int] | None = None)
         The array as float64 (a view where no conversion was needed).
 
     Raises:
-        TypeError: If the values are not numeric.
+        TypeError: If the values are not real numbers.
         ValueError: If the rank is wrong or an entry is NaN or infinite.
     """
     try:
-        array = np.asarray(value, dtype=np.float64)
+        array = np.asarray(value)
     except (TypeError, ValueError) as error:
         raise TypeError(
             f"{name}: expected an array of numbers, got {type(value).__name__}"
         ) from error
+    kind = array.dtype.kind
+    if kind == "O" and all(isinstance(item, Real) for item in array.flat):
+        kind = "f"
+    if kind not in _REAL_KINDS:
+        what = "complex numbers" if kind == "c" else _describe(value, array)
+        raise TypeError(f"{name}: expected an array of real numbers, got {what}")
+    array = array.astype(np.float64, copy=False)
     if ndim is not None:
         allowed = (ndim,) if isinstance(ndim, int) else tuple(ndim)
         if array.ndim not in allowed:
@@ -44,6 +57,13 @@ def as_float_array(value, name: str, *, ndim: int | Sequence[int] | None = None)
             )
     check_finite(array, name)
     return array
+
+
+def _describe(value, array: np.ndarray) -> str:
+    """A short name for what was passed: its type, and the dtype of what numpy made of it."""
+    if array.dtype.kind in "OUS":
+        return f"{type(value).__name__} of {'strings' if array.dtype.kind in 'US' else 'objects'}"
+    return f"{type(value).__name__} of dtype {array.dtype}"
 
 
 def check_finite(array: np.ndarray, name: str) -> None:
@@ -68,34 +88,135 @@ def as_rng(rng) -> np.random.Generator:
     """Turn ``rng`` (None, an int seed, a SeedSequence or a Generator) into a Generator."""
     if isinstance(rng, np.random.Generator):
         return rng
-    if rng is None or isinstance(rng, (int, np.integer, np.random.SeedSequence)):
+    if rng is None or isinstance(rng, np.random.SeedSequence):
+        return np.random.default_rng(rng)
+    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
+        if rng < 0:
+            raise ValueError(f"rng: expected a non-negative int seed, got {rng}")
         return np.random.default_rng(rng)
     raise TypeError(
         f"rng: expected None, an int seed or a numpy.random.Generator, got {type(rng).__name__}"
     )
 
 
+def _is_int(value) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _is_real(value) -> bool:
+    return isinstance(value, (Real, np.floating, np.integer)) and not isinstance(
+        value, (bool, np.bool_)
+    )
+
+
 def check_positive_int(value, name: str) -> int:
-    """Return ``value`` as an int, raising if it is not a positive integer."""
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+    """Return ``value`` as an int, raising if it is not a positive integer (bools are not)."""
+    if not _is_int(value) or value < 1:
         raise ValueError(f"{name}: expected a positive integer, got {value!r}")
     return int(value)
 
 
-def check_tol(tol) -> float:
-    """``tol`` as a positive float."""
-    tol = float(tol)
-    if not tol > 0:
-        raise ValueError(f"tol: expected a positive tolerance, got {tol}")
-    return tol
+def check_nonnegative_int(value, name: str) -> int:
+    """Return ``value`` as an int, raising if it is not an integer >= 0 (bools are not)."""
+    if not _is_int(value) or value < 0:
+        raise ValueError(f"{name}: expected a non-negative integer, got {value!r}")
+    return int(value)
+
+
+def check_optional_positive_int(value, name: str) -> int | None:
+    """None, or ``value`` as a positive int."""
+    return None if value is None else check_positive_int(value, name)
+
+
+def check_number(value, name: str, what: str = "number") -> float:
+    """``value`` as a finite float; strings, bools and other objects are refused."""
+    if not _is_real(value):
+        raise ValueError(f"{name}: expected a finite {what}, got {value!r}")
+    number = float(value)
+    if not np.isfinite(number):
+        raise ValueError(f"{name}: expected a finite {what}, got {number}")
+    return number
+
+
+def check_tol(tol, name: str = "tol") -> float:
+    """``tol`` as a positive finite float."""
+    return check_positive(tol, name, "finite tolerance")
 
 
 def check_positive(value, name: str, what: str = "number") -> float:
     """``value`` as a positive finite float, else ``{name}: expected a positive {what}``."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a positive {what}, got {value!r}") from None
+    if not _is_real(value):
+        raise ValueError(f"{name}: expected a positive {what}, got {value!r}")
+    number = float(value)
     if not (np.isfinite(number) and number > 0):
         raise ValueError(f"{name}: expected a positive {what}, got {number}")
     return number
+
+
+def check_nonnegative(value, name: str, what: str = "number") -> float:
+    """``value`` as a finite float >= 0, else ``{name}: expected a non-negative {what}``."""
+    if not _is_real(value):
+        raise ValueError(f"{name}: expected a non-negative {what}, got {value!r}")
+    number = float(value)
+    if not (np.isfinite(number) and number >= 0):
+        raise ValueError(f"{name}: expected a non-negative {what}, got {number}")
+    return number
+
+
+def check_unit_interval(value, name: str, what: str = "value") -> float:
+    """``value`` as a float in [0, 1]."""
+    if not _is_real(value) or not 0.0 <= float(value) <= 1.0:
+        raise ValueError(f"{name}: expected a {what} in [0, 1], got {value!r}")
+    return float(value)
+
+
+def check_bool(value, name: str) -> bool:
+    """``value`` as a bool; only ``bool`` and ``numpy.bool_`` count (not ``"false"`` or 0)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise TypeError(f"{name}: expected True or False, got {type(value).__name__} {value!r}")
+    return bool(value)
+
+
+def check_choice(value, name: str, choices: Sequence[str]) -> str:
+    """``value`` if it is one of the strings ``choices``."""
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{name}: expected one of {tuple(choices)}, got {value!r}")
+    return value
+
+
+def check_callable(value, name: str):
+    """``value`` if it can be called."""
+    if not callable(value):
+        raise TypeError(f"{name}: expected a callable, got {type(value).__name__}")
+    return value
+
+
+def check_tabular_mdp(mdp, name: str = "mdp"):
+    """``mdp`` if it is a :class:`~rewardlearn.envs.TabularMDP`, else ``TypeError``.
+
+    (Not to be confused with :func:`rewardlearn.envs.check_mdp`, the conformance check.)
+    """
+    from rewardlearn.envs.mdp import TabularMDP  # envs.mdp imports this module
+
+    if not isinstance(mdp, TabularMDP):
+        raise TypeError(f"{name}: expected a TabularMDP, got {type(mdp).__name__}")
+    return mdp
+
+
+def check_axis(axis, ndim: int, name: str = "axis") -> int:
+    """``axis`` as a non-negative axis of an array with ``ndim`` dimensions."""
+    if not _is_int(axis) or not -ndim <= axis < ndim:
+        raise ValueError(
+            f"{name}: expected an integer axis in [-{ndim}, {ndim}) for an array with {ndim} "
+            f"dimensions, got {axis!r}"
+        )
+    return int(axis) % ndim
+
+
+def check_positive_ints(values, name: str) -> tuple[int, ...]:
+    """A sequence of positive ints (hidden layer widths, say) as a tuple."""
+    if isinstance(values, np.ndarray) and values.ndim == 1:
+        values = values.tolist()
+    if isinstance(values, (str, bytes)) or not isinstance(values, Sequence):
+        raise TypeError(f"{name}: expected a sequence of positive integers, got {values!r}")
+    return tuple(check_positive_int(v, f"{name}[{i}]") for i, v in enumerate(values))

@@ -6,7 +6,12 @@ from collections.abc import Callable
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import (
+    as_rng,
+    check_callable,
+    check_optional_positive_int,
+    check_positive_int,
+)
 from rewardlearn.data.trajectory import Trajectory
 
 __all__ = ["gym_rollouts"]
@@ -33,7 +38,11 @@ def gym_rollouts(
         Trajectories whose ``states`` are the observations ``(T, ...)`` at which actions
         were taken, with ``actions`` ``(T, ...)``, ``rewards`` ``(T,)`` and ``terminated``.
     """
+    if not (callable(getattr(env, "reset", None)) and callable(getattr(env, "step", None))):
+        raise TypeError(f"env: expected a gymnasium environment, got {type(env).__name__}")
+    check_callable(policy, "policy")
     n = check_positive_int(n, "n")
+    horizon = check_optional_positive_int(horizon, "horizon")
     seeds = as_rng(rng).integers(2**31 - 1, size=n)
     episodes = []
     for seed in seeds:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rewardlearn._validation import check_tabular_mdp
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
 
@@ -26,7 +27,9 @@ def atomic_write_text(path: str | os.PathLike, text: str) -> None:
     replaces ``path`` in one ``os.replace``; the folder is fsynced so the rename survives
     a power cut.
     """
-    target = Path(path)
+    target = _as_path(path)
+    if not isinstance(text, str):
+        raise TypeError(f"text: expected a str, got {type(text).__name__}")
     folder = target.parent if str(target.parent) else Path(".")
     descriptor, temporary = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=".tmp")
     try:
@@ -59,6 +62,14 @@ def save_trajectories(
         trajectories: The trajectories.
         metadata: Optional JSON-serialisable notes (environment name, seed, ...).
     """
+    _as_path(path)
+    if isinstance(trajectories, Trajectory) or not hasattr(trajectories, "__iter__"):
+        raise TypeError(
+            "trajectories: expected a sequence of Trajectory objects, got "
+            f"{type(trajectories).__name__}"
+        )
+    if metadata is not None and not isinstance(metadata, dict):
+        raise TypeError(f"metadata: expected a dict or None, got {type(metadata).__name__}")
     records = []
     for i, traj in enumerate(trajectories):
         if not isinstance(traj, Trajectory):
@@ -77,7 +88,11 @@ def save_trajectories(
         "metadata": metadata or {},
         "trajectories": records,
     }
-    atomic_write_text(path, json.dumps(document, allow_nan=False))
+    try:
+        text = json.dumps(document, allow_nan=False)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"metadata: expected JSON-serialisable values ({error})") from None
+    atomic_write_text(path, text)
 
 
 def load_trajectories(path: str | os.PathLike, mdp: TabularMDP | None = None) -> list[Trajectory]:
@@ -91,14 +106,21 @@ def load_trajectories(path: str | os.PathLike, mdp: TabularMDP | None = None) ->
         ValueError: If the file is not a rewardlearn trajectory file, has an unsupported
             version, or a record is malformed; the message names the record.
     """
+    source = _as_path(path)
+    if mdp is not None:
+        check_tabular_mdp(mdp)
     try:
-        document = json.loads(Path(path).read_text(encoding="utf-8"))
+        document = json.loads(source.read_text(encoding="utf-8"))
     except json.JSONDecodeError as error:
         raise ValueError(f"{path}: not valid JSON ({error})") from None
+    except UnicodeDecodeError as error:
+        raise ValueError(f"{path}: not UTF-8 text ({error.reason} at byte {error.start})") from None
+    except RecursionError:
+        raise ValueError(f"{path}: JSON nested too deeply to be a trajectory file") from None
     if not isinstance(document, dict) or document.get("format") != FORMAT_NAME:
         raise ValueError(f"{path}: not a rewardlearn trajectory file (format {FORMAT_NAME!r})")
     version = document.get("version")
-    if version != SCHEMA_VERSION:
+    if type(version) is not int or version != SCHEMA_VERSION:
         raise ValueError(
             f"{path}: schema version {version!r} is not supported (expected {SCHEMA_VERSION})"
         )
@@ -115,10 +137,10 @@ def load_trajectories(path: str | os.PathLike, mdp: TabularMDP | None = None) ->
             raise ValueError(f"{where}: missing field(s) {sorted(missing)}")
         try:
             traj = Trajectory(
-                np.asarray(record["states"]),
-                np.asarray(record["actions"]),
+                _as_list(record["states"], "states"),
+                _as_list(record["actions"], "actions"),
                 record.get("rewards"),
-                terminated=bool(record.get("terminated", False)),
+                terminated=record.get("terminated", False),
             )
         except (TypeError, ValueError) as error:
             raise ValueError(f"{where}: {error}") from None
@@ -133,11 +155,23 @@ def _check_indices(traj: Trajectory, mdp: TabularMDP, where: str) -> None:
         ("states", traj.states, mdp.n_states),
         ("actions", traj.actions, mdp.n_actions),
     ):
+        if values.ndim != 1 or not np.issubdtype(values.dtype, np.integer):
+            raise ValueError(f"{where}: {name} must be integer indices for a tabular MDP")
         if values.size == 0:
             continue
-        if not np.issubdtype(values.dtype, np.integer):
-            raise ValueError(f"{where}: {name} must be integer indices for a tabular MDP")
         if values.min() < 0 or values.max() >= bound:
             raise ValueError(
                 f"{where}: {name} must lie in [0, {bound}), found {values.min()}..{values.max()}"
             )
+
+
+def _as_path(path) -> Path:
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path: expected a str or os.PathLike, got {type(path).__name__}")
+    return Path(path)
+
+
+def _as_list(value, name: str) -> np.ndarray:
+    if not isinstance(value, list):
+        raise TypeError(f"{name}: expected a list, got {type(value).__name__}")
+    return np.asarray(value) if value else np.zeros(0, dtype=np.int64)

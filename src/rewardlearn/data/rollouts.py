@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import as_rng, check_positive_int, check_tabular_mdp
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, reward_table
@@ -19,13 +19,50 @@ def _sample_rows(probabilities: np.ndarray, rng: np.random.Generator) -> np.ndar
     return np.minimum((cumulative <= u[:, None]).sum(axis=1), probabilities.shape[1] - 1)
 
 
+def _index_array(value, name: str, bound: int) -> np.ndarray:
+    array = np.asarray(value)
+    if not np.issubdtype(array.dtype, np.integer) or array.ndim != 1:
+        raise ValueError(
+            f"{name}: expected a 1-D array of integer indices, got dtype {array.dtype} and "
+            f"shape {array.shape}"
+        )
+    if array.size and (array.min() < 0 or array.max() >= bound):
+        raise ValueError(
+            f"{name}: indices must lie in [0, {bound}), found {array.min()}..{array.max()}"
+        )
+    return array
+
+
 def sample_next_states(
     mdp: TabularMDP, states: np.ndarray, actions: np.ndarray, rng: np.random.Generator
 ) -> np.ndarray:
     """Draw ``s' ~ P(. | s, a)`` for arrays of states and actions at once.
 
     Searches the cumulative sum of the CSR data, so the cost is O(n log nnz).
+
+    Args:
+        mdp: The MDP.
+        states: ``(n,)`` integer state indices.
+        actions: ``(n,)`` integer action indices.
+        rng: Seed or ``numpy.random.Generator``.
+
+    Returns:
+        ``(n,)`` next states.
     """
+    check_tabular_mdp(mdp)
+    states = _index_array(states, "states", mdp.n_states)
+    actions = _index_array(actions, "actions", mdp.n_actions)
+    if states.shape != actions.shape:
+        raise ValueError(
+            f"states, actions: expected one action per state, got {len(states)} states and "
+            f"{len(actions)} actions"
+        )
+    return _sample_next_states(mdp, states, actions, as_rng(rng))
+
+
+def _sample_next_states(
+    mdp: TabularMDP, states: np.ndarray, actions: np.ndarray, rng: np.random.Generator
+) -> np.ndarray:
     P = mdp.transitions
     cumulative = np.concatenate([[0.0], np.cumsum(P.data)])
     row = states * mdp.n_actions + actions
@@ -61,6 +98,7 @@ def rollouts(
     Returns:
         ``n`` :class:`Trajectory` objects.
     """
+    check_tabular_mdp(mdp)
     n = check_positive_int(n, "n")
     H = resolve_horizon(mdp, horizon)
     if H is None:
@@ -88,7 +126,7 @@ def rollouts(
         running &= ~ending
         if not running.any():
             break
-        s = sample_next_states(mdp, s, a, generator)
+        s = _sample_next_states(mdp, s, a, generator)
     return [
         Trajectory(
             states[i, : lengths[i]],

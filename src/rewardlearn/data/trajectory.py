@@ -9,7 +9,13 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import (
+    as_float_array,
+    check_bool,
+    check_finite,
+    check_tabular_mdp,
+    check_unit_interval,
+)
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import reward_table
 
@@ -48,10 +54,8 @@ class Trajectory:
     terminated: bool = False
 
     def __post_init__(self) -> None:
-        states = np.asarray(self.states)
-        actions = np.asarray(self.actions)
-        if states.ndim == 0 or actions.ndim == 0:
-            raise ValueError("states, actions: expected arrays with one entry per step")
+        states = _as_step_array(self.states, "states")
+        actions = _as_step_array(self.actions, "actions")
         if len(states) != len(actions):
             raise ValueError(
                 f"states, actions: expected one action per state, got {len(states)} states and "
@@ -66,7 +70,7 @@ class Trajectory:
                     f"rewards: expected {len(states)} rewards (one per step), got {len(rewards)}"
                 )
             object.__setattr__(self, "rewards", rewards)
-        object.__setattr__(self, "terminated", bool(self.terminated))
+        object.__setattr__(self, "terminated", check_bool(self.terminated, "terminated"))
 
     def __len__(self) -> int:
         return len(self.states)
@@ -76,19 +80,66 @@ class Trajectory:
         return f"Trajectory(length={len(self)}{end})"
 
 
-def check_trajectories(mdp: TabularMDP, trajectories: Sequence[Trajectory]) -> None:
-    """Raise if ``trajectories`` is empty or holds states or actions outside ``mdp``."""
+def _as_step_array(value, name: str) -> np.ndarray:
+    """States or actions as an array with one entry per step: real numbers, finite."""
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError) as error:
+        raise TypeError(f"{name}: expected an array with one entry per step") from error
+    if array.ndim == 0:
+        raise ValueError(f"{name}: expected an array with one entry per step, got a scalar")
+    if array.dtype.kind not in "biuf":
+        raise TypeError(f"{name}: expected integers or real numbers, got dtype {array.dtype}")
+    if array.dtype.kind == "f":
+        check_finite(array, name)
+    return array
+
+
+def check_trajectories(mdp: TabularMDP, trajectories: Sequence[Trajectory]) -> list[Trajectory]:
+    """Check tabular trajectories against ``mdp`` and return them as a list.
+
+    Every state and action must be an integer index (an integer dtype: floats such as 0.5
+    are refused rather than truncated) inside the MDP.
+
+    Raises:
+        TypeError: If ``mdp`` is not a TabularMDP or an entry is not a Trajectory.
+        ValueError: If there are no trajectories, or an index is not an integer or lies
+            outside ``mdp``; the message names the trajectory.
+    """
+    check_tabular_mdp(mdp)
+    if isinstance(trajectories, Trajectory):
+        raise TypeError("trajectories: expected a sequence of Trajectory objects, got one")
+    if isinstance(trajectories, (str, bytes)) or not hasattr(trajectories, "__iter__"):
+        raise TypeError(
+            f"trajectories: expected a sequence of Trajectory objects, got "
+            f"{type(trajectories).__name__}"
+        )
+    trajectories = list(trajectories)
     if len(trajectories) == 0:
         raise ValueError("trajectories: expected at least one trajectory")
     for i, traj in enumerate(trajectories):
         if not isinstance(traj, Trajectory):
             raise TypeError(f"trajectories[{i}]: expected a Trajectory, got {type(traj).__name__}")
-        if traj.states.ndim != 1 or not np.issubdtype(traj.states.dtype, np.integer):
-            raise ValueError(f"trajectories[{i}]: a tabular MDP needs integer state indices")
-        if len(traj) and (traj.states.min() < 0 or traj.states.max() >= mdp.n_states):
-            raise ValueError(f"trajectories[{i}]: state index outside [0, {mdp.n_states})")
-        if len(traj) and (traj.actions.min() < 0 or traj.actions.max() >= mdp.n_actions):
-            raise ValueError(f"trajectories[{i}]: action index outside [0, {mdp.n_actions})")
+        for name in ("states", "actions"):
+            values = getattr(traj, name)
+            if values.ndim != 1 or not np.issubdtype(values.dtype, np.integer):
+                raise ValueError(
+                    f"trajectories[{i}]: a tabular MDP needs integer {name[:-1]} indices, one per "
+                    f"step, but {name} has dtype {values.dtype} and shape {values.shape}"
+                )
+    lengths = np.array([len(t) for t in trajectories])
+    owner = np.repeat(np.arange(len(trajectories)), lengths)
+    for name, bound in (("states", mdp.n_states), ("actions", mdp.n_actions)):
+        values = np.concatenate([getattr(t, name) for t in trajectories])
+        outside = (values < 0) | (values >= bound)
+        if outside.any():
+            step = int(np.argmax(outside))
+            i = int(owner[step])
+            raise ValueError(
+                f"trajectories[{i}]: {name[:-1]} index outside [0, {bound}), found "
+                f"{values[step]} at step {step - int(np.sum(lengths[:i]))}"
+            )
+    return trajectories
 
 
 class Pairs(NamedTuple):
@@ -119,8 +170,7 @@ class Pairs(NamedTuple):
 
 def demonstration_pairs(mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> Pairs:
     """Validate tabular demonstrations and flatten them into (step, state, action) arrays."""
-    demonstrations = list(demonstrations)
-    check_trajectories(mdp, demonstrations)
+    demonstrations = check_trajectories(mdp, demonstrations)
     lengths = np.array([len(d) for d in demonstrations])
     if not lengths.any():
         raise ValueError("demonstrations: every demonstration is empty")
@@ -138,8 +188,8 @@ def _visit_matrix(
     state_action: bool,
 ) -> sp.csr_array:
     """Sparse ``(n, S)`` or ``(n, S * A)`` discounted visit counts, one row per trajectory."""
-    check_trajectories(mdp, trajectories)
-    gamma = mdp.gamma if discount is None else float(discount)
+    trajectories = check_trajectories(mdp, trajectories)
+    gamma = mdp.gamma if discount is None else check_unit_interval(discount, "discount")
     lengths = np.array([len(t) for t in trajectories])
     states = np.concatenate([t.states for t in trajectories])
     rows = np.repeat(np.arange(len(trajectories)), lengths)
@@ -163,7 +213,7 @@ def empirical_occupancy(
     """
     visits = _visit_matrix(mdp, trajectories, discount, state_action=True)
     state_action = np.asarray(visits.sum(axis=0)).reshape(mdp.n_states, mdp.n_actions)
-    state_action /= len(trajectories)
+    state_action /= visits.shape[0]
     return state_action.sum(axis=1), state_action
 
 
@@ -180,7 +230,7 @@ def trajectory_features(
     Returns:
         ``(n, d)``, one row per trajectory.
     """
-    if mdp.state_action_features:
+    if check_tabular_mdp(mdp).state_action_features:
         visits = _visit_matrix(mdp, trajectories, discount, state_action=True)
         return visits @ mdp.features.reshape(mdp.n_states * mdp.n_actions, -1)
     return _visit_matrix(mdp, trajectories, discount, state_action=False) @ mdp.features
@@ -216,7 +266,7 @@ def trajectory_returns(
     Returns:
         ``(n,)`` for one reward, ``(m, n)`` for a batch.
     """
-    R, batched = reward_table(mdp, reward)
+    R, batched = reward_table(check_tabular_mdp(mdp), reward)
     visits = _visit_matrix(mdp, trajectories, discount, state_action=True)
     returns = visits @ R.reshape(mdp.n_states * mdp.n_actions, -1)  # (n, m)
     return returns.T if batched else returns[:, 0]

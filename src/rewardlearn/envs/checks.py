@@ -4,7 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from rewardlearn._validation import PROBABILITY_ATOL, check_distribution, check_finite
+from rewardlearn._validation import (
+    PROBABILITY_ATOL,
+    check_distribution,
+    check_finite,
+    check_tabular_mdp,
+)
 from rewardlearn.envs.mdp import TabularMDP
 
 __all__ = ["check_mdp"]
@@ -28,7 +33,7 @@ def check_mdp(mdp: TabularMDP) -> list[str]:
         ValueError: If an invariant no longer holds (rows that do not sum to 1, negative
             or non-finite entries, an initial distribution that does not sum to 1).
     """
-    P = mdp.transitions
+    P = check_tabular_mdp(mdp).transitions
     check_finite(P.data, "transitions")
     if np.any(P.data < 0):
         raise ValueError("transitions: probabilities must be non-negative")

@@ -138,6 +138,8 @@ class DriverTask:
             n_trajectories: Random control sequences to simulate.
             n_pairs: Distinct pairs to draw from them.
         """
+        n_trajectories = check_positive_int(n_trajectories, "n_trajectories")
+        n_pairs = check_positive_int(n_pairs, "n_pairs")
         features = self.features(self.random_controls(n_trajectories))
         first, second = np.triu_indices(n_trajectories, k=1)
         if n_pairs > len(first):
@@ -152,7 +154,11 @@ def render_frames(controls, *, width: int = 120, height: int = 200) -> np.ndarra
     The camera follows the robot along the road; lanes are white lines on grey asphalt, the
     robot is orange and the scripted car blue. For showing a trajectory to a person.
     """
-    robot = driver_states(controls)[0]
+    width, height = check_positive_int(width, "width"), check_positive_int(height, "height")
+    robot = driver_states(controls)
+    if len(robot) != 1:
+        raise ValueError(f"controls: expected one control sequence, got {len(robot)}")
+    robot = robot[0]
     other = _other_car()
     x_span, y_span = 0.5, 0.5 * height / width  # world units across and along the frame
     frames = np.empty((len(robot), height, width, 3), dtype=np.uint8)

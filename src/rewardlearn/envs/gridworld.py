@@ -7,7 +7,12 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.sparse as sp
 
-from rewardlearn._validation import as_float_array, as_rng, check_positive_int
+from rewardlearn._validation import (
+    as_float_array,
+    as_rng,
+    check_positive_int,
+    check_unit_interval,
+)
 from rewardlearn.envs.mdp import TabularMDP
 
 __all__ = [
@@ -52,8 +57,7 @@ def grid_transitions(rows: int, cols: int, slip: float = 0.0) -> sp.csr_array:
     """
     rows = check_positive_int(rows, "rows")
     cols = check_positive_int(cols, "cols")
-    if not 0.0 <= slip <= 1.0:
-        raise ValueError(f"slip: expected a probability in [0, 1], got {slip}")
+    slip = check_unit_interval(slip, "slip", "probability")
     n_states, n_actions = rows * cols, len(_MOVES)
     r, c = np.divmod(np.arange(n_states), cols)
     next_r = np.clip(r[:, None] + _MOVES[None, :, 0], 0, rows - 1)
@@ -73,23 +77,39 @@ def grid_transitions(rows: int, cols: int, slip: float = 0.0) -> sp.csr_array:
     return sp.csr_array(matrix)
 
 
+def _is_index(value) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
 def _cell_index(cell, rows: int, cols: int, name: str) -> int:
-    if isinstance(cell, (int, np.integer)):
+    """A flat index, or a ``(row, col)`` pair, as a flat index; floats are refused."""
+    if _is_index(cell):
         index = int(cell)
     else:
-        r, c = cell
+        if (
+            isinstance(cell, (str, bytes))
+            or not hasattr(cell, "__len__")
+            or len(cell) != 2
+            or not all(_is_index(v) for v in cell)
+        ):
+            raise ValueError(
+                f"{name}: expected a flat cell index or a (row, col) pair of integers, got {cell!r}"
+            )
+        r, c = int(cell[0]), int(cell[1])
         if not (0 <= r < rows and 0 <= c < cols):
-            raise ValueError(f"{name}: cell {tuple(cell)} is outside the {rows} x {cols} grid")
-        index = int(r) * cols + int(c)
+            raise ValueError(f"{name}: cell {(r, c)} is outside the {rows} x {cols} grid")
+        index = r * cols + c
     if not 0 <= index < rows * cols:
         raise ValueError(f"{name}: state {index} is outside [0, {rows * cols})")
     return index
 
 
 def _grid_size(size) -> tuple[int, int]:
-    if isinstance(size, (int, np.integer)):
+    if _is_index(size):
         n = check_positive_int(size, "size")
         return n, n
+    if isinstance(size, (str, bytes)) or not hasattr(size, "__len__") or len(size) != 2:
+        raise ValueError(f"size: expected a side length or (rows, cols), got {size!r}")
     rows, cols = size
     return check_positive_int(rows, "size"), check_positive_int(cols, "size")
 
@@ -131,6 +151,8 @@ def feature_gridworld(
     features = np.eye(k)[colours]
     weights = generator.normal(size=k)
     weights /= np.linalg.norm(weights)
+    if isinstance(terminals, (str, bytes)) or not hasattr(terminals, "__iter__"):
+        raise TypeError(f"terminals: expected a sequence of cells, got {type(terminals).__name__}")
     terminal = np.zeros(n_states, dtype=bool)
     terminal[[_cell_index(t, rows, cols, "terminals") for t in terminals]] = True
     if terminal.all():
@@ -178,8 +200,17 @@ def gridworld_from_layout(
     Returns:
         A :class:`TabularMDP` with ``grid_shape`` and ``true_weights`` set.
     """
-    if not layout or len({len(row) for row in layout}) != 1:
+    if isinstance(layout, (str, bytes)) or not hasattr(layout, "__iter__"):
+        raise TypeError(f"layout: expected a sequence of strings, got {type(layout).__name__}")
+    layout = list(layout)
+    if not all(isinstance(row, str) for row in layout):
+        raise TypeError("layout: expected a sequence of strings, one per grid row")
+    if not layout or len({len(row) for row in layout}) != 1 or not layout[0]:
         raise ValueError("layout: expected non-empty rows of equal length")
+    n_features = _check_legend(legend)
+    for name, value in (("terminal_symbols", terminal_symbols), ("start_symbol", start_symbol)):
+        if value is not None and not isinstance(value, str):
+            raise TypeError(f"{name}: expected a str, got {type(value).__name__}")
     symbols = np.array([list(row) for row in layout])
     unknown = set(symbols.ravel()) - set(legend)
     if unknown:
@@ -188,12 +219,16 @@ def gridworld_from_layout(
         )
     rows, cols = symbols.shape
     w = as_float_array(weights, "weights", ndim=1)
-    n_features = max(legend.values()) + 1
     if w.shape[0] != n_features:
         raise ValueError(f"weights: expected {n_features} weights for the legend, got {w.shape[0]}")
     flat = symbols.ravel()
     features = np.eye(n_features)[[legend[s] for s in flat]]
     terminal = np.isin(flat, list(terminal_symbols))
+    if terminal.all():
+        raise ValueError(
+            f"layout: every cell is terminal (terminal_symbols {terminal_symbols!r}); at least "
+            "one must be non-terminal"
+        )
     if start_symbol is not None and np.any(flat == start_symbol):
         start = flat == start_symbol
     else:
@@ -209,6 +244,23 @@ def gridworld_from_layout(
         grid_shape=(rows, cols),
         name=name,
     )
+
+
+def _check_legend(legend) -> int:
+    """The number of features a legend names; its values must be feature indices >= 0."""
+    if not isinstance(legend, dict) or not legend:
+        raise TypeError(
+            f"legend: expected a non-empty dict from symbol to feature index, got {legend!r}"
+        )
+    for symbol, index in legend.items():
+        if not isinstance(symbol, str) or len(symbol) != 1:
+            raise ValueError(f"legend: expected one-character symbols, got {symbol!r}")
+        if not _is_index(index) or index < 0:
+            raise ValueError(
+                f"legend: expected a non-negative integer feature index for {symbol!r}, got "
+                f"{index!r}"
+            )
+    return max(int(v) for v in legend.values()) + 1
 
 
 def lava_world(

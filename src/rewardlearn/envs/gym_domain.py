@@ -14,7 +14,13 @@ from pathlib import Path
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array, as_rng, check_positive_int
+from rewardlearn._validation import (
+    as_float_array,
+    as_rng,
+    check_callable,
+    check_nonnegative_int,
+    check_positive_int,
+)
 
 __all__ = ["GymQueryDomain", "mountain_car_features"]
 
@@ -50,11 +56,11 @@ class GymQueryDomain:
         n_segments: int = 5,
         rng=None,
     ) -> None:
-        space = env.action_space
-        if not hasattr(space, "low") or len(space.shape) != 1:
+        space = getattr(env, "action_space", None)
+        if not hasattr(space, "low") or len(getattr(space, "shape", ()) or ()) != 1:
             raise ValueError("env: expected a continuous (Box) action space")
         self.env = env
-        self.feature_function = features
+        self.feature_function = check_callable(features, "features")
         self.horizon = check_positive_int(horizon, "horizon")
         self.n_segments = check_positive_int(n_segments, "n_segments")
         if self.horizon % self.n_segments:
@@ -89,6 +95,7 @@ class GymQueryDomain:
 
     def features(self, controls, *, seed: int = 0) -> np.ndarray:
         """``(n, d)`` normalised features of control sequences ``(n, c)`` in [-1, 1]."""
+        seed = check_nonnegative_int(seed, "seed")
         u = as_float_array(controls, "controls", ndim=2)
         if u.shape[1] != self.n_controls:
             raise ValueError(f"controls: expected {self.n_controls} per sequence, got {u.shape}")
@@ -102,6 +109,10 @@ class GymQueryDomain:
         With ``cache``, the simulated trajectories are stored in (and read back from) that
         ``.npz`` file, so experiments over many seeds simulate each pool once.
         """
+        n_trajectories = check_positive_int(n_trajectories, "n_trajectories")
+        n_pairs = check_positive_int(n_pairs, "n_pairs")
+        if cache is not None and not isinstance(cache, (str, Path)):
+            raise TypeError(f"cache: expected a path or None, got {type(cache).__name__}")
         path = None if cache is None else Path(cache)
         # draw as if simulating even when cached, so the pairs drawn next do not depend on it
         controls = self.rng.uniform(-1.0, 1.0, size=(n_trajectories, self.n_controls))

@@ -5,7 +5,11 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import (
+    as_float_array,
+    check_optional_positive_int,
+    check_tabular_mdp,
+)
 from rewardlearn.envs.mdp import TabularMDP
 
 __all__ = ["TabularEnv"]
@@ -27,6 +31,8 @@ class TabularEnv(gym.Env):
     metadata = {"render_modes": []}  # noqa: RUF012 - gymnasium's class attribute
 
     def __init__(self, mdp: TabularMDP, reward=None, horizon: int | None = None) -> None:
+        check_tabular_mdp(mdp)
+        horizon = check_optional_positive_int(horizon, "horizon")
         if reward is None:
             if mdp.true_weights is None:
                 raise ValueError("reward: the MDP has no true_weights, so a reward must be given")

@@ -76,6 +76,8 @@ class TabularMDP:
                 )
             self.true_weights = w
         self.grid_shape = _as_grid_shape(grid_shape, self.n_states)
+        if name is not None and not isinstance(name, str):
+            raise TypeError(f"name: expected a str or None, got {type(name).__name__}")
         self.name = name
 
     # ------------------------------------------------------------------ properties
@@ -168,6 +170,13 @@ class TabularMDP:
 # ---------------------------------------------------------------------- validation helpers
 def _as_transition_matrix(transitions) -> tuple[sp.csr_array, int, int]:
     if sp.issparse(transitions):
+        if transitions.dtype.kind not in "biuf":
+            raise TypeError(
+                f"transitions: expected real probabilities, got a sparse matrix of dtype "
+                f"{transitions.dtype}"
+            )
+        if transitions.ndim != 2:
+            raise ValueError(f"transitions: expected a 2-D sparse matrix, got {transitions.ndim}-D")
         matrix = sp.csr_array(transitions, dtype=np.float64, copy=True)
         rows, n_states = matrix.shape
         if n_states == 0 or rows % n_states != 0:
@@ -264,7 +273,12 @@ def _as_initial(initial, n_states: int) -> np.ndarray:
 def _as_terminal(terminal, n_states: int) -> np.ndarray:
     if terminal is None:
         return np.zeros(n_states, dtype=bool)
-    array = np.asarray(terminal)
+    try:
+        array = np.asarray(terminal)
+    except (TypeError, ValueError):
+        raise ValueError(
+            "terminal: expected a boolean mask (S,) or a sequence of state indices"
+        ) from None
     if array.dtype == bool:
         if array.shape != (n_states,):
             raise ValueError(
@@ -287,7 +301,11 @@ def _as_terminal(terminal, n_states: int) -> np.ndarray:
 def _as_grid_shape(grid_shape, n_states: int) -> tuple[int, int] | None:
     if grid_shape is None:
         return None
-    rows, cols = (int(v) for v in grid_shape)
+    if isinstance(grid_shape, (str, bytes)) or not hasattr(grid_shape, "__len__"):
+        raise TypeError(f"grid_shape: expected (rows, cols), got {type(grid_shape).__name__}")
+    if len(grid_shape) != 2:
+        raise ValueError(f"grid_shape: expected (rows, cols), got {grid_shape!r}")
+    rows, cols = (check_positive_int(v, "grid_shape") for v in grid_shape)
     if rows * cols != n_states:
         raise ValueError(f"grid_shape: {rows} x {cols} cells do not match {n_states} states")
     return rows, cols

@@ -74,12 +74,18 @@ def register(
     Raises:
         ValueError: If the name is not of the form ``Name-vN`` or is already registered.
     """
-    if not _NAME_PATTERN.match(id):
+    if not isinstance(id, str) or not _NAME_PATTERN.match(id):
         raise ValueError(f"id: expected a versioned name like 'MyWorld-v0', got {id!r}")
     if id in _REGISTRY:
         raise ValueError(
             f"id: {id!r} is already registered; register a new version instead of changing it"
         )
+    if not callable(entry_point):
+        raise TypeError(f"entry_point: expected a callable, got {type(entry_point).__name__}")
+    if kwargs is not None and not isinstance(kwargs, dict):
+        raise TypeError(f"kwargs: expected a dict or None, got {type(kwargs).__name__}")
+    if not isinstance(description, str):
+        raise TypeError(f"description: expected a str, got {type(description).__name__}")
     new = EnvSpec(id, entry_point, dict(kwargs or {}), description)
     _REGISTRY[id] = new
     return new
@@ -87,6 +93,8 @@ def register(
 
 def spec(id: str) -> EnvSpec:
     """The :class:`EnvSpec` registered under ``id``, with close matches named if unknown."""
+    if not isinstance(id, str):
+        raise TypeError(f"id: expected an environment name (str), got {type(id).__name__}")
     try:
         return _REGISTRY[id]
     except KeyError:
