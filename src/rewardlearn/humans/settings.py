@@ -1,0 +1,112 @@
+"""Settings of a session with a person: the defaults and the checks a new session passes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rewardlearn.active.selection import _acquisition
+from rewardlearn.humans.answers import is_integer
+from rewardlearn.humans.domains import CHOICE_KINDS, QUERY_KINDS, make_domain
+from rewardlearn.humans.pools import members
+
+__all__ = ["DEFAULT_SETTINGS", "check_settings", "query_kinds"]
+
+DEFAULT_SETTINGS = {
+    "env": "driver",
+    "query": "comparison",
+    "acquisition": "mutual_information",
+    "queries": 20,
+    "beta": None,  # None: the domain's default rationality
+    "tie": 0.5,
+    "options": 3,
+    "particles": 400,
+    "moves": 8,
+    "scoring_samples": 200,
+    "pool_seed": 0,
+}
+"""Settings of a new session; ``seed`` (of the particles and of every random choice) is
+drawn per session unless given.
+
+``env`` and ``query``: the domain and the kind of query; ``acquisition``: a name from
+:data:`rewardlearn.active.ACQUISITIONS`; ``queries``: questions per session; ``beta``: the
+person's rationality (None: the domain's default); ``tie``: Davidson's propensity for "about
+equal"; ``options``: K for choices and rankings; ``particles``: size of the belief;
+``moves``: Metropolis-Hastings moves per answer; ``scoring_samples``: particles the
+acquisition function sees; ``pool_seed``: the seed of the domain's trajectories.
+"""
+
+
+def query_kinds(env: str, acquisition: str, pool_seed: int = 0) -> tuple[str, ...]:
+    """The kinds of query a session in ``env`` with this acquisition function can ask."""
+    kinds = make_domain(env, int(pool_seed)).query_kinds
+    if acquisition == "volume_removal_rss17":  # its formula needs two options
+        return tuple(kind for kind in kinds if kind not in ("choice", "ranking"))
+    return kinds
+
+
+def _number(value, name: str) -> float:
+    """A positive finite real number (not a bool, not a string), else ValueError/TypeError."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name}: expected a positive number, got {type(value).__name__}")
+    if not (np.isfinite(value) and value > 0):
+        raise ValueError(f"{name}: expected a positive number, got {value!r}")
+    return float(value)
+
+
+def check_settings(settings: dict, *, draw_seed: bool = True) -> dict:
+    """``settings`` merged over the defaults and checked; ``seed`` drawn if missing.
+
+    Raises:
+        ValueError, TypeError: Naming the first setting at fault.
+    """
+    unknown = sorted(set(settings) - set(DEFAULT_SETTINGS) - {"seed"}, key=str)
+    if unknown:
+        raise ValueError(
+            f"settings: unknown {unknown}; expected some of {sorted(DEFAULT_SETTINGS)}"
+        )
+    merged = {**DEFAULT_SETTINGS, **settings}
+    for name in ("env", "query", "acquisition"):
+        if not isinstance(merged[name], str):
+            raise TypeError(f"{name}: expected a name, got {type(merged[name]).__name__}")
+    for name, low in (("queries", 1), ("particles", 10), ("moves", 0), ("options", 2),
+                      ("scoring_samples", 10), ("pool_seed", 0)):  # fmt: skip
+        if not is_integer(merged[name]) or merged[name] < low:
+            raise ValueError(f"{name}: expected an integer >= {low}, got {merged[name]!r}")
+        merged[name] = int(merged[name])
+    domain = make_domain(merged["env"], merged["pool_seed"])
+    if merged["query"] not in QUERY_KINDS:
+        raise ValueError(
+            f"query: expected one of {', '.join(QUERY_KINDS)}, got {merged['query']!r}"
+        )
+    if merged["query"] not in domain.query_kinds:
+        raise ValueError(
+            f"query: the {domain.name} domain offers {', '.join(domain.query_kinds)}, "
+            f"not {merged['query']!r}"
+        )
+    _acquisition(merged["acquisition"])
+    if merged["query"] not in query_kinds(
+        merged["env"], merged["acquisition"], merged["pool_seed"]
+    ):
+        raise ValueError(
+            f"acquisition: {merged['acquisition']} is defined for pairwise queries, not "
+            f"{merged['query']!r}"
+        )
+    if merged["options"] > len(domain.features):
+        raise ValueError(f"options: the pool has only {len(domain.features)} trajectories")
+    if merged["query"] in CHOICE_KINDS:
+        pool_size = len(members(merged["env"], merged["pool_seed"], merged["query"],
+                                merged["options"]))  # fmt: skip
+        if merged["queries"] > pool_size:
+            raise ValueError(
+                f"queries: the pool of {merged['query']} queries holds {pool_size}, "
+                f"fewer than the {merged['queries']} asked for"
+            )
+    if merged["beta"] is None:
+        merged["beta"] = domain.default_beta
+    for name in ("beta", "tie"):
+        merged[name] = _number(merged[name], name)
+    if "seed" not in merged and draw_seed:
+        merged["seed"] = int(np.random.default_rng().integers(2**31))
+    if "seed" in merged and not (is_integer(merged["seed"]) and 0 <= merged["seed"] < 2**63):
+        raise ValueError(f"seed: expected a non-negative integer, got {merged['seed']!r}")
+    return merged
