@@ -16,6 +16,7 @@ from abc import ABC, abstractmethod
 import numpy as np
 
 from rewardlearn._validation import as_float_array
+from rewardlearn.feedback._checks import as_chosen
 
 __all__ = ["Feedback", "as_weights", "log_softmax_choice"]
 
@@ -31,13 +32,30 @@ def as_weights(W, n_features: int) -> tuple[np.ndarray, bool]:
     return np.atleast_2d(weights), weights.ndim == 1
 
 
-def log_softmax_choice(utilities: np.ndarray, chosen: np.ndarray) -> np.ndarray:
+def log_softmax_choice(utilities, chosen) -> np.ndarray:
     """``log softmax(utilities)[chosen]`` over the last axis: ``(n, m, K), (m,) -> (n, m)``.
 
     Computed stably (shifted by each row's maximum). For the few options of a query the
     reductions run option by option, which numpy does far faster than reducing a short
     last axis.
+
+    Args:
+        utilities: ``(n, m, K)`` finite utilities of the K options of m answers.
+        chosen: ``(m,)`` integer index of the option picked in each answer.
+
+    Raises:
+        ValueError: If the shapes do not match, an entry is not finite or an index lies
+            outside ``[0, K)``.
     """
+    array = as_float_array(utilities, "utilities", ndim=3)
+    _, m, K = array.shape
+    if K == 0:
+        raise ValueError(f"utilities: expected at least one option, got shape {array.shape}")
+    return _log_softmax_choice(array, as_chosen(chosen, m, K))
+
+
+def _log_softmax_choice(utilities: np.ndarray, chosen: np.ndarray) -> np.ndarray:
+    """:func:`log_softmax_choice` without the checks, for likelihoods in inner loops."""
     K = utilities.shape[-1]
     picked = np.take_along_axis(utilities, chosen[None, :, None], axis=-1)[..., 0]
     if K > 16:

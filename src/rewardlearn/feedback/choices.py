@@ -14,38 +14,18 @@ from typing import ClassVar
 import numpy as np
 from scipy.special import log_ndtr, log_softmax
 
-from rewardlearn._validation import as_float_array, check_positive
-from rewardlearn.feedback.base import Feedback, as_weights, log_softmax_choice
+from rewardlearn.feedback._checks import (
+    as_chosen,
+    as_options,
+    as_orders,
+    check_rationality,
+    check_returns,
+)
+from rewardlearn.feedback.base import Feedback, _log_softmax_choice, as_weights
 
 __all__ = ["Choice", "Comparison", "Ranking", "WeakComparison"]
 
 COMPARISON_MODELS = ("bradley_terry", "thurstone")
-
-
-def _as_options(options, n_options: int | None = None) -> np.ndarray:
-    array = as_float_array(options, "options", ndim=(2, 3)).copy()  # never a view of the caller's
-    array = array[None] if array.ndim == 2 else array
-    if n_options is not None and array.shape[1] != n_options:
-        raise ValueError(
-            f"options: expected {n_options} options per answer, got shape {array.shape}"
-        )
-    if array.shape[1] < 2:
-        raise ValueError(f"options: a choice needs at least two options, got shape {array.shape}")
-    return array
-
-
-def _as_chosen(chosen, n_answers: int, n_options: int, name: str = "chosen") -> np.ndarray | None:
-    if chosen is None:
-        return None
-    index = np.atleast_1d(np.asarray(chosen))
-    if not np.issubdtype(index.dtype, np.integer) or index.shape != (n_answers,):
-        raise ValueError(f"{name}: expected {n_answers} integer option indices, got {index!r}")
-    if index.min() < 0 or index.max() >= n_options:
-        bad = int(np.flatnonzero((index < 0) | (index >= n_options))[0])
-        raise ValueError(
-            f"{name}: answer {bad} picks option {index[bad]}, outside [0, {n_options})"
-        )
-    return index.astype(np.int64)
 
 
 def _torch():
@@ -77,10 +57,6 @@ def _sum_log_sigmoid(weights: np.ndarray, difference: np.ndarray) -> np.ndarray:
     return total
 
 
-def _check_beta(beta) -> float:
-    return check_positive(beta, "beta", "rationality")
-
-
 @dataclass(frozen=True, eq=False)
 class Choice(Feedback):
     """Choices among K options, each made with probability ``softmax(beta w . Phi)``.
@@ -102,11 +78,11 @@ class Choice(Feedback):
     """Answers beyond the options themselves (a tie, say)."""
 
     def __post_init__(self) -> None:
-        options = _as_options(self.options, self.n_options)
+        options = as_options(self.options, self.n_options)
         object.__setattr__(self, "options", options)
         m, K = options.shape[:2]
-        object.__setattr__(self, "chosen", _as_chosen(self.chosen, m, K + self.extra_choices))
-        object.__setattr__(self, "beta", _check_beta(self.beta))
+        object.__setattr__(self, "chosen", as_chosen(self.chosen, m, K + self.extra_choices))
+        object.__setattr__(self, "beta", check_rationality(self.beta))
 
     @property
     def n_features(self) -> int:
@@ -153,7 +129,7 @@ class Choice(Feedback):
         """``sum_answers log P(chosen | w)`` for each row of W."""
         chosen = self._answered()
         utilities, single = self._utilities(W)
-        total = log_softmax_choice(utilities, chosen).sum(axis=1)
+        total = _log_softmax_choice(utilities, chosen).sum(axis=1)
         return float(total[0]) if single else total
 
     def answered(self, chosen) -> Choice:
@@ -171,6 +147,7 @@ class Choice(Feedback):
             A scalar tensor, differentiable with respect to ``returns``.
         """
         torch = _torch()
+        check_returns(returns, self.options.shape[:2])
         utilities = self._torch_utilities(self.beta * returns)
         chosen = torch.as_tensor(self._answered())
         return torch.log_softmax(utilities, dim=-1).gather(1, chosen[:, None]).sum()
@@ -198,7 +175,7 @@ class Comparison(Choice):
     n_options: ClassVar[int] = 2
 
     def __post_init__(self) -> None:
-        if self.model not in COMPARISON_MODELS:
+        if not isinstance(self.model, str) or self.model not in COMPARISON_MODELS:
             raise ValueError(f"model: expected one of {COMPARISON_MODELS}, got {self.model!r}")
         super().__post_init__()
 
@@ -217,6 +194,7 @@ class Comparison(Choice):
     def torch_log_likelihood(self, returns):
         """The comparison likelihood in torch; ``returns`` is ``(m, 2)``."""
         torch = _torch()
+        check_returns(returns, self.options.shape[:2])
         chosen = torch.as_tensor(self._answered())
         margin = self.beta * (returns[:, 0] - returns[:, 1])
         signed = torch.where(chosen == 0, margin, -margin)
@@ -271,12 +249,7 @@ class WeakComparison(Choice):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        try:
-            object.__setattr__(self, "tie", float(self.tie))
-        except (TypeError, ValueError):
-            raise ValueError(f"tie: expected a positive number, got {self.tie!r}") from None
-        if not (np.isfinite(self.tie) and self.tie > 0):
-            raise ValueError(f"tie: expected a positive tie propensity, got {self.tie}")
+        object.__setattr__(self, "tie", check_rationality(self.tie, "tie", "tie propensity"))
 
     def _utilities(self, W) -> tuple[np.ndarray, bool]:
         strict, single = super()._utilities(W)
@@ -312,28 +285,12 @@ class Ranking(Choice):
     """
 
     def __post_init__(self) -> None:
-        options = _as_options(self.options)
+        options = as_options(self.options)
         object.__setattr__(self, "options", options)
-        object.__setattr__(self, "beta", _check_beta(self.beta))
-        if self.chosen is None:
-            return
-        order = np.asarray(self.chosen)
-        order = order[None] if order.ndim == 1 else order
-        m, K = options.shape[:2]
-        if (
-            not np.issubdtype(order.dtype, np.integer)
-            or order.ndim != 2
-            or order.shape[0] != m
-            or not 1 <= order.shape[1] <= K
-        ):
-            raise ValueError(
-                f"chosen: expected ({m}, k) orders with 1 <= k <= {K}, got {order.shape}"
-            )
-        if order.min() < 0 or order.max() >= K:
-            raise ValueError(f"chosen: option indices must lie in [0, {K})")
-        if any(len(set(row)) != len(row) for row in order.tolist()):
-            raise ValueError("chosen: a ranking lists each option at most once")
-        object.__setattr__(self, "chosen", order.astype(np.int64))
+        object.__setattr__(self, "beta", check_rationality(self.beta))
+        if self.chosen is not None:
+            m, K = options.shape[:2]
+            object.__setattr__(self, "chosen", as_orders(self.chosen, m, K))
 
     def _arrangement(self) -> np.ndarray:
         """``(m, K)``: each row's ranked options in order, then the unranked ones."""
@@ -355,12 +312,14 @@ class Ranking(Choice):
 
     def log_likelihood(self, W):
         """Summed log-probability of the rankings, ``(n,)``."""
-        total = self.log_likelihood_by_answer(np.atleast_2d(W)).sum(axis=1)
-        return float(total[0]) if np.ndim(W) == 1 else total
+        weights, single = as_weights(W, self.n_features)
+        total = self.log_likelihood_by_answer(weights).sum(axis=1)
+        return float(total[0]) if single else total
 
     def torch_log_likelihood(self, returns):
         """The Plackett-Luce likelihood in torch; ``returns`` is ``(m, K)``."""
         torch = _torch()
+        check_returns(returns, self.options.shape[:2])
         order = self._answered()
         arranged = (self.beta * returns).gather(1, torch.as_tensor(self._arrangement()))
         remaining = torch.logcumsumexp(arranged.flip(-1), dim=-1).flip(-1)

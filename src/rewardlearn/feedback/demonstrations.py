@@ -16,9 +16,10 @@ from collections.abc import Sequence
 import numpy as np
 from scipy.special import logsumexp
 
-from rewardlearn._validation import check_positive
+from rewardlearn._validation import as_float_array
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback._checks import check_mdp, check_rationality
 from rewardlearn.feedback.base import Feedback, as_weights
 from rewardlearn.planning import soft_value_iteration, value_iteration
 from rewardlearn.planning._arrays import resolve_horizon, unambiguous_batch
@@ -26,35 +27,71 @@ from rewardlearn.planning._arrays import resolve_horizon, unambiguous_batch
 __all__ = ["Demonstration", "StateActionDemonstration", "action_counts", "boltzmann_log_likelihood"]
 
 
+def _tabular_pairs(mdp, trajectories, name: str):
+    """The trajectories as a list and their (step, state, action) pairs, all checked."""
+    check_mdp(mdp)
+    if isinstance(trajectories, (Trajectory, str, bytes)) or not hasattr(trajectories, "__iter__"):
+        raise TypeError(
+            f"{name}: expected a sequence of Trajectory, got {type(trajectories).__name__}"
+        )
+    trajectories = list(trajectories)
+    for i, trajectory in enumerate(trajectories):
+        actions = getattr(trajectory, "actions", None)
+        if isinstance(actions, np.ndarray) and actions.size and actions.dtype.kind not in "iu":
+            raise ValueError(
+                f"{name}[{i}]: expected integer action indices, got {actions.dtype.name} actions"
+            )
+    return trajectories, demonstration_pairs(mdp, trajectories)
+
+
 def action_counts(mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> np.ndarray:
     """How often each action was demonstrated in each state, ``(S, A)``."""
-    pairs = demonstration_pairs(mdp, demonstrations)
+    _, pairs = _tabular_pairs(mdp, demonstrations, "demonstrations")
     S, A = mdp.n_states, mdp.n_actions
     flat = np.bincount(pairs.states * A + pairs.actions, minlength=S * A)
     return flat.reshape(S, A).astype(np.float64)
 
 
 def boltzmann_log_likelihood(Q: np.ndarray, counts: np.ndarray, beta: float) -> np.ndarray:
-    """``sum_{s,a} counts(s, a) log softmax(beta Q(s, .))(a)`` for a batch ``Q`` (n, S, A)."""
+    """``sum_{s,a} counts(s, a) log softmax(beta Q(s, .))(a)`` for a batch ``Q`` (n, S, A).
+
+    Args:
+        Q: ``(n, S, A)`` finite action values.
+        counts: ``(S, A)`` non-negative finite counts of each demonstrated pair.
+        beta: Rationality.
+
+    Raises:
+        TypeError: If ``Q`` or ``counts`` is not an array of numbers.
+        ValueError: If the shapes do not match or an entry is not finite.
+    """
+    if not (isinstance(Q, np.ndarray) and Q.ndim == 3 and Q.dtype.kind == "f"):
+        Q = as_float_array(Q, "Q", ndim=3)
+    if not (isinstance(counts, np.ndarray) and counts.dtype.kind == "f"):
+        counts = as_float_array(counts, "counts")
+    if counts.shape != Q.shape[1:]:
+        raise ValueError(f"counts: expected shape {Q.shape[1:]} to match Q, got {counts.shape}")
+    beta = check_rationality(beta)
     visited = counts.sum(axis=1) > 0
     scaled = beta * Q[:, visited, :]
     log_normaliser = logsumexp(scaled, axis=2)  # (n, S_visited)
     c = counts[visited]
-    return np.einsum("nsa,sa->n", scaled, c) - log_normaliser @ c.sum(axis=1)
-
-
-def _check_beta(beta) -> float:
-    return check_positive(beta, "beta", "rationality")
+    total = np.einsum("nsa,sa->n", scaled, c) - log_normaliser @ c.sum(axis=1)
+    if not np.all(np.isfinite(total)):  # checked on the result: Q is large, total is (n,)
+        as_float_array(counts, "counts")
+        as_float_array(Q, "Q")
+        raise ValueError("beta: the scaled values overflow; expected a smaller rationality")
+    if np.any(counts < 0):
+        raise ValueError("counts: expected non-negative counts")
+    return total
 
 
 class _DemonstrationBase(Feedback):
     def __init__(
         self, mdp: TabularMDP, trajectories: Sequence[Trajectory], *, beta: float = 1.0
     ) -> None:
+        self.trajectories, self.pairs = _tabular_pairs(mdp, trajectories, "trajectories")
         self.mdp = mdp
-        self.trajectories = list(trajectories)
-        self.pairs = demonstration_pairs(mdp, self.trajectories)
-        self.beta = _check_beta(beta)
+        self.beta = check_rationality(beta)
         self.n_features = mdp.n_features
         self.n_answers = len(self.trajectories)
 
@@ -92,19 +129,22 @@ class Demonstration(_DemonstrationBase):
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, N, A)``: log-probability of every action at each demonstrated step."""
         rewards, _ = self._rewards(W)
+        p = self.pairs
+        if len(rewards) == 0:  # an empty batch of weights: nothing to plan
+            return np.zeros((0, len(p.states), self.mdp.n_actions))
         soft = soft_value_iteration(self.mdp, rewards, horizon=self.horizon, tol=1e-10)
         log_policy = soft.Q - soft.V[..., None]
-        p = self.pairs
         if self.horizon is None:
             return log_policy[:, p.states, :]
         return log_policy[:, p.steps, p.states, :]
 
     def log_likelihood(self, W):
         """Discounted log-probability of the demonstrated actions, ``(n,)``."""
-        log_probabilities = self.choice_log_probabilities(np.atleast_2d(W))
+        weights, single = as_weights(W, self.n_features)
+        log_probabilities = self.choice_log_probabilities(weights)
         taken = np.take_along_axis(log_probabilities, self.pairs.actions[None, :, None], axis=2)
         total = taken[..., 0] @ (self.mdp.gamma**self.pairs.steps)
-        return float(total[0]) if np.ndim(W) == 1 else total
+        return float(total[0]) if single else total
 
 
 class StateActionDemonstration(_DemonstrationBase):
@@ -125,15 +165,17 @@ class StateActionDemonstration(_DemonstrationBase):
         beta: float = 1.0,
         tol: float = 1e-8,
     ) -> None:
-        if mdp.horizon is not None:
+        if check_mdp(mdp).horizon is not None:
             raise ValueError("mdp: state-action demonstrations use Q* of a discounted MDP")
         super().__init__(mdp, trajectories, beta=beta)
-        self.tol = tol
+        self.tol = check_rationality(tol, "tol", "tolerance")
         self.counts = action_counts(mdp, self.trajectories)
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, N, A)``: log softmax of ``beta Q*`` in each demonstrated state."""
         rewards, _ = self._rewards(W)
+        if len(rewards) == 0:  # an empty batch of weights: nothing to plan
+            return np.zeros((0, len(self.pairs.states), self.mdp.n_actions))
         Q = value_iteration(self.mdp, rewards, tol=self.tol).Q
         scaled = Q[:, self.pairs.states, :]  # rewards already carry beta
         return scaled - logsumexp(scaled, axis=2, keepdims=True)
@@ -141,6 +183,8 @@ class StateActionDemonstration(_DemonstrationBase):
     def log_likelihood(self, W):
         """Log-probability of the demonstrated actions, ``(n,)``."""
         rewards, single = self._rewards(W)
+        if len(rewards) == 0:
+            return np.zeros(0)
         Q = value_iteration(self.mdp, rewards, tol=self.tol).Q
         total = boltzmann_log_likelihood(Q, self.counts, 1.0)
         return float(total[0]) if single else total

@@ -27,11 +27,23 @@ and, needing the planners because the grounding depends on the reward,
 
 from __future__ import annotations
 
+from numbers import Integral
+
 import numpy as np
 from scipy.special import log_softmax
 
-from rewardlearn._validation import as_float_array, check_positive
+from rewardlearn._validation import as_float_array
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback._checks import (
+    as_flags,
+    as_indices,
+    as_step_features,
+    check_index,
+    check_mdp,
+    check_rationality,
+    check_rows,
+    feature_rows,
+)
 from rewardlearn.feedback.base import Feedback, as_weights
 from rewardlearn.feedback.choices import Choice
 from rewardlearn.planning import feature_expectations, value_iteration
@@ -80,11 +92,6 @@ class _GroundedChoice(Feedback):
         return self.choice.log_likelihood(W)
 
 
-def _features(values, name: str) -> np.ndarray:
-    array = as_float_array(values, name, ndim=(1, 2))
-    return array[None] if array.ndim == 1 else array
-
-
 class Improvement(_GroundedChoice):
     """The person improved the robot's trajectory: the improvement beat the original.
 
@@ -95,9 +102,9 @@ class Improvement(_GroundedChoice):
     """
 
     def __init__(self, improved, original, *, beta: float = 1.0) -> None:
-        better, worse = _features(improved, "improved"), _features(original, "original")
-        if better.shape != worse.shape:
-            raise ValueError(f"improved, original: shapes {better.shape} and {worse.shape} differ")
+        better = feature_rows(improved, "improved")
+        worse = feature_rows(original, "original", better.shape[1])
+        check_rows(worse, "original", len(better))
         self.choice = Choice(
             np.stack([better, worse], axis=1), np.zeros(len(better), int), beta=beta
         )
@@ -115,10 +122,13 @@ class Correction(_GroundedChoice):
     """
 
     def __init__(self, corrected, original, alternatives, *, beta: float = 1.0) -> None:
-        options = np.concatenate(
-            [_features(corrected, "corrected"), _features(original, "original"),
-             _features(alternatives, "alternatives")]
-        )  # fmt: skip
+        better = as_float_array(corrected, "corrected", ndim=1)[None]
+        d = better.shape[1]
+        before = as_float_array(original, "original", ndim=1)
+        if before.shape != (d,):
+            raise ValueError(f"original: expected shape ({d},) like corrected, got {before.shape}")
+        others = feature_rows(alternatives, "alternatives", d)
+        options = np.concatenate([better, before[None], others])
         self.choice = Choice(options[None], [0], beta=beta)
 
 
@@ -137,10 +147,10 @@ class EStop(_GroundedChoice):
     """
 
     def __init__(self, step_features, stop: int | None, *, beta: float = 1.0) -> None:
-        phi = as_float_array(step_features, "step_features", ndim=2)
+        phi = as_step_features(step_features, "an E-stop")
         T = len(phi)
-        if stop is not None and not 0 <= stop < T:
-            raise ValueError(f"stop: expected a step in [0, {T}), got {stop}")
+        if stop is not None:
+            stop = check_index(stop, "stop", T, "a step")
         prefix = np.cumsum(phi, axis=0)  # (T, d): steps 0..t
         remaining = (T - 1 - np.arange(T))[:, None]
         options = prefix + remaining * phi  # stay in the state reached at step t
@@ -161,9 +171,12 @@ class RewardPunish(_GroundedChoice):
     """
 
     def __init__(self, trajectory, baseline, rewarded, *, beta: float = 1.0) -> None:
-        judged = _features(trajectory, "trajectory")
-        reference = np.broadcast_to(_features(baseline, "baseline"), judged.shape)
-        verdict = np.atleast_1d(np.asarray(rewarded, dtype=bool))
+        judged = feature_rows(trajectory, "trajectory")
+        reference = feature_rows(baseline, "baseline", judged.shape[1])
+        if len(reference) != 1:
+            check_rows(reference, "baseline", len(judged))
+        reference = np.broadcast_to(reference, judged.shape)
+        verdict = as_flags(rewarded, "rewarded")
         if verdict.shape != (len(judged),):
             raise ValueError(
                 f"rewarded: expected {len(judged)} verdicts, got shape {verdict.shape}"
@@ -184,12 +197,13 @@ class CreditAssignment(_GroundedChoice):
     """
 
     def __init__(self, step_features, start: int, length: int, *, beta: float = 1.0) -> None:
-        phi = as_float_array(step_features, "step_features", ndim=2)
+        phi = as_step_features(step_features, "credit assignment")
         T = len(phi)
-        if not 1 <= length <= T or not 0 <= start <= T - length:
-            raise ValueError(
-                f"start, length: a segment must fit in {T} steps, got {start}, {length}"
-            )
+        if isinstance(length, (bool, np.bool_)) or not isinstance(length, Integral):
+            raise ValueError(f"length: expected a segment length in [1, {T}), got {length!r}")
+        if not 1 <= length < T:  # at least two segments to choose among
+            raise ValueError(f"length: expected a segment length in [1, {T}), got {length}")
+        start = check_index(start, "start", T - length + 1, "a segment start")
         cumulative = np.concatenate([np.zeros((1, phi.shape[1])), np.cumsum(phi, axis=0)])
         windows = cumulative[length:] - cumulative[:-length]  # (T - length + 1, d)
         self.choice = Choice(windows[None], [start], beta=beta)
@@ -211,6 +225,11 @@ class MetaChoice(_GroundedChoice):
 
     def __init__(self, groundings, chosen: int, *, beta: float = 1.0) -> None:
         options = as_float_array(groundings, "groundings", ndim=2)
+        if len(options) < 2:
+            raise ValueError(
+                f"groundings: expected at least two kinds of feedback, got shape {options.shape}"
+            )
+        chosen = check_index(chosen, "chosen", len(options), "a kind index")
         self.choice = Choice(options[None], [chosen], beta=beta)
 
 
@@ -228,8 +247,15 @@ class SampledDemonstration(_GroundedChoice):
     """
 
     def __init__(self, demonstrated, alternatives, *, beta: float = 1.0) -> None:
-        shown = _features(demonstrated, "demonstrated")
+        shown = feature_rows(demonstrated, "demonstrated")
         others = as_float_array(alternatives, "alternatives", ndim=(2, 3))
+        if others.shape[-1] != shown.shape[1] or others.shape[-2] == 0:
+            raise ValueError(
+                f"alternatives: expected k >= 1 alternatives of {shown.shape[1]} features, got "
+                f"shape {others.shape}"
+            )
+        if others.ndim == 3:
+            check_rows(others, "alternatives", len(shown))
         others = np.broadcast_to(others, (len(shown), *others.shape[-2:]))
         options = np.concatenate([shown[:, None, :], others], axis=1)
         self.choice = Choice(options, np.zeros(len(shown), int), beta=beta)
@@ -246,25 +272,32 @@ class InitialState(Feedback):
     """
 
     def __init__(self, mdp: TabularMDP, chosen, *, candidates=None, beta: float = 1.0) -> None:
-        if mdp.horizon is not None:
+        if check_mdp(mdp).horizon is not None:
             raise ValueError("mdp: InitialState uses V* of a discounted (infinite-horizon) MDP")
         self.mdp = mdp
-        self.candidates = (
-            np.arange(mdp.n_states) if candidates is None else np.unique(np.asarray(candidates))
-        )
-        picks = np.atleast_1d(np.asarray(chosen))
-        where = np.searchsorted(self.candidates, picks)
-        where = np.minimum(where, len(self.candidates) - 1)
+        S = mdp.n_states
+        if candidates is None:
+            self.candidates = np.arange(S)
+        else:
+            self.candidates = np.unique(as_indices(candidates, "candidates", S, what="states"))
+            if len(self.candidates) == 0:
+                raise ValueError("candidates: expected at least one state")
+        picks = as_indices(chosen, "chosen", S, what="states")
+        if len(picks) == 0:
+            raise ValueError("chosen: expected at least one chosen start state")
+        where = np.minimum(np.searchsorted(self.candidates, picks), len(self.candidates) - 1)
         if not np.all(self.candidates[where] == picks):
             raise ValueError("chosen: every chosen state must be one of the candidates")
         self.chosen = where
-        self.beta = check_positive(beta, "beta", "rationality")
+        self.beta = check_rationality(beta)
         self.n_features = mdp.n_features
         self.n_answers = len(picks)
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, m, C)`` softmax of ``beta V*`` over the candidates."""
         weights, _ = as_weights(W, self.n_features)
+        if len(weights) == 0:  # an empty batch of weights: nothing to plan
+            return np.zeros((0, self.n_answers, len(self.candidates)))
         V = value_iteration(self.mdp, unambiguous_batch(self.mdp, self.mdp.reward(weights))).V
         scores = log_softmax(self.beta * V[:, self.candidates], axis=1)
         return np.broadcast_to(
@@ -273,9 +306,10 @@ class InitialState(Feedback):
 
     def log_likelihood(self, W):
         """Log-probability of the chosen start states."""
-        table = self.choice_log_probabilities(np.atleast_2d(W))
+        weights, single = as_weights(W, self.n_features)
+        table = self.choice_log_probabilities(weights)
         total = table[:, np.arange(self.n_answers), self.chosen].sum(axis=1)
-        return float(total[0]) if np.ndim(W) == 1 else total
+        return float(total[0]) if single else total
 
 
 class ProxyReward(_GroundedChoice):
@@ -294,6 +328,13 @@ class ProxyReward(_GroundedChoice):
 
     def __init__(self, mdp: TabularMDP, proxies, chosen: int, *, beta: float = 1.0) -> None:
         candidates = as_float_array(proxies, "proxies", ndim=2)
+        d = check_mdp(mdp).n_features
+        if candidates.shape[1] != d or len(candidates) < 2:
+            raise ValueError(
+                f"proxies: expected at least two candidate proxies of {d} weights, got shape "
+                f"{candidates.shape}"
+            )
+        chosen = check_index(chosen, "chosen", len(candidates), "a proxy index")
         rewards = unambiguous_batch(mdp, mdp.reward(candidates))
         policies = value_iteration(mdp, rewards).policy  # (K, [H,] S, A)
         options = feature_expectations(mdp, policies)  # (K, d)
@@ -316,26 +357,29 @@ class Critique(Feedback):
     """
 
     def __init__(self, mdp: TabularMDP, states, actions, good, *, beta: float = 1.0) -> None:
-        if mdp.horizon is not None:
+        if check_mdp(mdp).horizon is not None:
             raise ValueError("mdp: Critique uses Q* of a discounted (infinite-horizon) MDP")
         self.mdp = mdp
-        self.states = np.atleast_1d(np.asarray(states, dtype=np.int64))
-        self.actions = np.atleast_1d(np.asarray(actions, dtype=np.int64))
-        self.good = np.atleast_1d(np.asarray(good, dtype=bool))
-        beta = check_positive(beta, "beta", "rationality")
-        if not (self.states.shape == self.actions.shape == self.good.shape):
-            raise ValueError("states, actions, good: expected one mark per (state, action) pair")
-        if self.states.min() < 0 or self.states.max() >= mdp.n_states:
-            raise ValueError(f"states: expected indices in [0, {mdp.n_states})")
-        if self.actions.min() < 0 or self.actions.max() >= mdp.n_actions:
-            raise ValueError(f"actions: expected indices in [0, {mdp.n_actions})")
-        self.beta = beta
+        self.states = as_indices(states, "states", mdp.n_states, what="state indices")
+        if len(self.states) == 0:
+            raise ValueError("states: expected at least one marked (state, action) pair")
+        self.actions = as_indices(actions, "actions", mdp.n_actions, what="action indices")
+        self.good = as_flags(good, "good")
+        for name, array in (("actions", self.actions), ("good", self.good)):
+            if array.shape != self.states.shape:
+                raise ValueError(
+                    f"{name}: expected {len(self.states)} entries (one per marked state), got "
+                    f"{len(array)}"
+                )
+        self.beta = check_rationality(beta)
         self.n_features = mdp.n_features
         self.n_answers = len(self.states)
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, m, 2)``: log-probability of a good and of a bad mark for each pair."""
         weights, _ = as_weights(W, self.n_features)
+        if len(weights) == 0:  # an empty batch of weights: nothing to plan
+            return np.zeros((0, self.n_answers, 2))
         Q = value_iteration(self.mdp, unambiguous_batch(self.mdp, self.mdp.reward(weights))).Q
         log_policy = log_softmax(self.beta * Q, axis=2)[:, self.states, self.actions]
         log_bad = np.log1p(-np.minimum(np.exp(log_policy), 1 - 1e-16))
@@ -343,6 +387,7 @@ class Critique(Feedback):
 
     def log_likelihood(self, W):
         """Log-probability of the marks given."""
-        table = self.choice_log_probabilities(np.atleast_2d(W))
+        weights, single = as_weights(W, self.n_features)
+        table = self.choice_log_probabilities(weights)
         picked = np.where(self.good, table[..., 0], table[..., 1]).sum(axis=1)
-        return float(picked[0]) if np.ndim(W) == 1 else picked
+        return float(picked[0]) if single else picked
