@@ -140,7 +140,7 @@ def check_number(value, name: str, what: str = "number") -> float:
 
 def check_tol(tol, name: str = "tol") -> float:
     """``tol`` as a positive finite float."""
-    return check_positive(tol, name, "finite tolerance")
+    return check_positive(tol, name, "tolerance")
 
 
 def check_positive(value, name: str, what: str = "number") -> float:

@@ -13,7 +13,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import (
+    as_float_array,
+    check_choice,
+    check_nonnegative,
+    check_tabular_mdp,
+)
 from rewardlearn.data.trajectory import Trajectory, trajectory_returns
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, to_public
@@ -45,7 +50,7 @@ def expected_return(mdp: TabularMDP, policy, reward, *, horizon: int | None = No
     Returns:
         A float, or ``(n,)`` for a batch.
     """
-    H = resolve_horizon(mdp, horizon)
+    H = resolve_horizon(check_tabular_mdp(mdp), horizon)
     V = policy_evaluation(mdp, policy, reward, horizon=H, tol=_TOL)
     return _initial_values(V, H) @ mdp.initial
 
@@ -67,7 +72,7 @@ def evd(mdp: TabularMDP, policy, reward, *, horizon: int | None = None):
     Returns:
         A non-negative float (up to solver tolerance), or ``(n,)`` for a batch.
     """
-    H = resolve_horizon(mdp, horizon)
+    H = resolve_horizon(check_tabular_mdp(mdp), horizon)
     return _optimal_return(mdp, reward, H) - expected_return(mdp, policy, reward, horizon=H)
 
 
@@ -82,7 +87,7 @@ def nevd(mdp: TabularMDP, policy, reward, *, horizon: int | None = None):
         ValueError: If the reward gives the optimal and the uniform policy the same value,
             so that the ratio is undefined.
     """
-    H = resolve_horizon(mdp, horizon)
+    H = resolve_horizon(check_tabular_mdp(mdp), horizon)
     uniform = np.full((mdp.n_states, mdp.n_actions), 1.0 / mdp.n_actions)
     best = _optimal_return(mdp, reward, H)
     gap = best - expected_return(mdp, uniform, reward, horizon=H)
@@ -100,7 +105,11 @@ def policy_loss(mdp: TabularMDP, policy, reward, *, ord=np.inf, horizon: int | N
     Returns:
         A float, or ``(n,)`` for a batch.
     """
-    H = resolve_horizon(mdp, horizon)
+    H = resolve_horizon(check_tabular_mdp(mdp), horizon)
+    if isinstance(ord, bool) or not (
+        isinstance(ord, (int, float, np.integer, np.floating)) and ord >= 1
+    ):
+        raise ValueError(f"ord: expected a norm order >= 1 (np.inf for the max), got {ord!r}")
     V_star = _initial_values(value_iteration(mdp, reward, horizon=H, tol=_TOL).V, H)
     V_pi = _initial_values(policy_evaluation(mdp, policy, reward, horizon=H, tol=_TOL), H)
     return np.linalg.norm(V_star - V_pi, ord=ord, axis=-1)
@@ -110,7 +119,9 @@ def optimal_actions(
     mdp: TabularMDP, reward, *, horizon: int | None = None, tie_tol: float | None = None
 ) -> np.ndarray:
     """Boolean mask ``([n,] [H,] S, A)`` of the actions that are optimal under ``reward``."""
-    H = resolve_horizon(mdp, horizon)
+    H = resolve_horizon(check_tabular_mdp(mdp), horizon)
+    if tie_tol is not None:
+        tie_tol = check_nonnegative(tie_tol, "tie_tol", "tolerance")
     result = value_iteration(mdp, reward, horizon=H, tol=_TOL)
     tie = default_tie_tol(result.Q, mdp.gamma, None if H else _TOL) if tie_tol is None else tie_tol
     return result.Q.max(axis=-1, keepdims=True) - tie <= result.Q
@@ -142,7 +153,8 @@ def fraction_wrong_actions(
     Returns:
         A float in [0, 1], or ``(n,)`` for a batch.
     """
-    H = resolve_horizon(mdp, horizon)
+    H = resolve_horizon(check_tabular_mdp(mdp), horizon)
+    mask = _state_mask(mdp, states)
     internal, policy_batched = policy_to_internal(mdp, policy, H)
     pi = to_public(internal, True, actions=True)  # (n, [H or 1,] S, A)
     optimal = optimal_actions(mdp, reward, horizon=H, tie_tol=tie_tol)
@@ -152,15 +164,33 @@ def fraction_wrong_actions(
     else:
         optimal = optimal[None]
     wrong = np.where(optimal, 0.0, pi).sum(axis=-1)  # (n, [H,] S)
-    if states is None:
-        mask = ~mdp.terminal if not mdp.terminal.all() else np.ones(mdp.n_states, bool)
-    else:
-        mask = np.zeros(mdp.n_states, dtype=bool)
-        mask[np.asarray(states)] = True
     wrong = wrong[..., mask].mean(axis=-1)
     if H is not None:
         wrong = wrong.mean(axis=-1)  # average over time steps too
     return wrong if policy_batched or reward_batched else float(wrong[0])
+
+
+def _state_mask(mdp: TabularMDP, states) -> np.ndarray:
+    """The states to average over, as a non-empty boolean mask ``(S,)``."""
+    if states is None:
+        return ~mdp.terminal if not mdp.terminal.all() else np.ones(mdp.n_states, bool)
+    array = np.asarray(states)
+    if array.dtype == bool:
+        if array.shape != (mdp.n_states,):
+            raise ValueError(
+                f"states: a boolean mask must have shape ({mdp.n_states},), got {array.shape}"
+            )
+        mask = array.copy()
+    else:
+        if array.ndim != 1 or not (array.size == 0 or np.issubdtype(array.dtype, np.integer)):
+            raise ValueError("states: expected a boolean mask (S,) or a sequence of state indices")
+        if array.size and (array.min() < 0 or array.max() >= mdp.n_states):
+            raise ValueError(f"states: state indices must lie in [0, {mdp.n_states})")
+        mask = np.zeros(mdp.n_states, dtype=bool)
+        mask[array.astype(np.intp)] = True
+    if not mask.any():
+        raise ValueError("states: expected at least one state to average over")
+    return mask
 
 
 def alignment(weights, reference):
@@ -210,9 +240,11 @@ def return_correlation(
     Returns:
         A float, or ``(m,)`` for a batch.
     """
-    if method not in ("pearson", "spearman"):
-        raise ValueError(f"method: expected 'pearson' or 'spearman', got {method!r}")
-    if len(trajectories) < 2:
+    check_choice(method, "method", ("pearson", "spearman"))
+    check_tabular_mdp(mdp)
+    if not hasattr(trajectories, "__len__"):
+        trajectories = list(trajectories) if hasattr(trajectories, "__iter__") else trajectories
+    if not hasattr(trajectories, "__len__") or len(trajectories) < 2:
         raise ValueError("trajectories: a correlation needs at least two trajectories")
     learned = trajectory_returns(mdp, trajectories, reward, discount=discount)
     batched = learned.ndim == 2
@@ -225,9 +257,21 @@ def return_correlation(
 
         learned = scipy.stats.rankdata(learned, axis=-1)
         truth = scipy.stats.rankdata(truth)
+    # spreads at rounding level of the returns themselves count as none
+    floor_learned = 1e-12 * np.linalg.norm(learned, axis=-1)
+    floor_truth = 1e-12 * np.linalg.norm(truth)
     learned = learned - learned.mean(axis=-1, keepdims=True)
     truth = truth - truth.mean()
-    denominator = np.linalg.norm(learned, axis=-1) * np.linalg.norm(truth)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        correlation = (learned @ truth) / denominator
+    if np.linalg.norm(truth) <= floor_truth:
+        raise ValueError(
+            "reference_reward: every trajectory has the same return, so the correlation is "
+            "undefined"
+        )
+    spread = np.linalg.norm(learned, axis=-1)
+    if np.any(spread <= floor_learned):
+        raise ValueError(
+            "reward: every trajectory has the same return under the learned reward, so the "
+            "correlation is undefined"
+        )
+    correlation = np.clip((learned @ truth) / (spread * np.linalg.norm(truth)), -1.0, 1.0)
     return correlation if batched else float(correlation[0])

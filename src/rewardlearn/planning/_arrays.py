@@ -52,9 +52,43 @@ def unambiguous_batch(mdp: TabularMDP, rewards: np.ndarray) -> np.ndarray:
     return rewards
 
 
+VALUE_LIMIT = 1e300
+"""Largest value magnitude the planners accept, leaving headroom below the float64 maximum."""
+
+
+def effective_steps(mdp: TabularMDP, H: int | None) -> float:
+    """A bound on ``sum_t gamma**t`` over the horizon (``1 / (1 - gamma)`` without one)."""
+    discounted = np.inf if mdp.gamma >= 1.0 else 1.0 / (1.0 - mdp.gamma)
+    return discounted if H is None else min(float(H), discounted)
+
+
+def check_value_range(mdp: TabularMDP, R: np.ndarray, H: int | None, beta: float | None = None):
+    """Raise if values of rewards ``R`` (soft values, given ``beta``) could overflow float64.
+
+    Values are bounded by ``max |R|`` times :func:`effective_steps`, plus ``log(A) / beta``
+    per step for soft values, which are also computed scaled by ``beta``.
+    """
+    if H is None and mdp.gamma >= 1.0:
+        return  # the planner refuses this case itself
+    peak = float(np.max(np.abs(R), initial=0.0))
+    steps = effective_steps(mdp, H)
+    bound = peak * steps
+    if beta is not None:
+        entropy = np.log(mdp.n_actions) * steps
+        bound = max(bound + entropy / beta, beta * bound + entropy)
+    if not bound <= VALUE_LIMIT:
+        what = "reward, beta" if beta is not None else "reward"
+        raise ValueError(
+            f"{what}: values could reach {bound:.3g}, beyond the floating-point range; rescale "
+            f"the reward (largest magnitude {peak:.3g})"
+        )
+
+
 def values_to_internal(mdp: TabularMDP, V0, n: int) -> np.ndarray:
     """Bring a warm-start value ``(S,)`` or ``(n, S)`` into the ``(S, n)`` layout."""
     V = as_float_array(V0, "V0", ndim=(1, 2))
+    if V.size and np.max(np.abs(V)) > VALUE_LIMIT:
+        raise ValueError(f"V0: magnitudes above {VALUE_LIMIT:g} are beyond the planners' range")
     S = mdp.n_states
     if V.shape == (S,):
         return np.repeat(V[:, None], n, axis=1)

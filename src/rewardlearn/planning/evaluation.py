@@ -4,17 +4,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from rewardlearn._validation import check_tol
+from rewardlearn._validation import check_choice, check_tabular_mdp, check_tol
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import (
     backup,
+    check_value_range,
     discounted_backup_matrix,
     policy_to_internal,
     resolve_horizon,
     reward_to_internal,
     to_public,
 )
-from rewardlearn.planning._linear import policy_transitions, solve_fixed_point
+from rewardlearn.planning._linear import METHODS, policy_transitions, solve_fixed_point
 
 __all__ = ["policy_evaluation"]
 
@@ -58,10 +59,13 @@ def policy_evaluation(
     Returns:
         Values ``([n,] S)``, or ``([n,] H, S)`` for a finite horizon.
     """
+    check_tabular_mdp(mdp)
     tol = check_tol(tol)
+    check_choice(method, "method", METHODS)
     H = resolve_horizon(mdp, horizon)
     pi, policy_batched = policy_to_internal(mdp, policy, H)
     R, reward_batched = reward_to_internal(mdp, reward)
+    check_value_range(mdp, R, H)
     n = batch_size(pi.shape[-1], R.shape[-1])
     batched = policy_batched or reward_batched
     if H is not None:

@@ -7,15 +7,22 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from rewardlearn._validation import as_float_array, check_tol
+from rewardlearn._validation import (
+    as_float_array,
+    check_choice,
+    check_tabular_mdp,
+    check_tol,
+    check_unit_interval,
+)
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import (
+    VALUE_LIMIT,
     policy_to_internal,
     push_forward,
     resolve_horizon,
     to_public,
 )
-from rewardlearn.planning._linear import policy_transitions, solve_fixed_point
+from rewardlearn.planning._linear import METHODS, policy_transitions, solve_fixed_point
 
 __all__ = ["Occupancy", "feature_expectations", "occupancy"]
 
@@ -67,13 +74,16 @@ def occupancy(
     Returns:
         An :class:`Occupancy`.
     """
+    check_tabular_mdp(mdp)
     tol = check_tol(tol)
+    check_choice(method, "method", METHODS)
     H = resolve_horizon(mdp, horizon)
     pi, batched = policy_to_internal(mdp, policy, H)
-    gamma = mdp.gamma if discount is None else float(discount)
-    if not 0.0 <= gamma <= 1.0:
-        raise ValueError(f"discount: expected a value in [0, 1], got {gamma}")
+    gamma = mdp.gamma if discount is None else check_unit_interval(discount, "discount")
     start = _start_measure(mdp, initial, H)
+    steps = float(H) if H is not None else (np.inf if gamma >= 1.0 else 1.0 / (1.0 - gamma))
+    if not np.abs(start).sum() * steps <= VALUE_LIMIT:
+        raise ValueError("initial: the start measure is too large for its visitation to be finite")
     if H is not None:
         state, state_action = _forward_pass(mdp, pi, H, gamma, start)
         return Occupancy(to_public(state, batched), to_public(state_action, batched, actions=True))
@@ -148,11 +158,27 @@ def feature_expectations(
     Returns:
         ``(d,)``, or ``(n, d)`` for a batch of policies.
     """
-    occ = (
-        policy
-        if isinstance(policy, Occupancy)
-        else occupancy(mdp, policy, horizon=horizon, discount=discount, initial=initial)
-    )
+    check_tabular_mdp(mdp)
+    if isinstance(policy, Occupancy):
+        occ = Occupancy(
+            as_float_array(policy.state, "policy.state"),
+            as_float_array(policy.state_action, "policy.state_action"),
+        )
+        if occ.state_action.ndim not in (2, 3) or occ.state_action.shape[-2:] != (
+            mdp.n_states,
+            mdp.n_actions,
+        ):
+            raise ValueError(
+                f"policy: an Occupancy for this MDP needs state_action of shape ([n,] "
+                f"{mdp.n_states}, {mdp.n_actions}), got {occ.state_action.shape}"
+            )
+        if occ.state.shape != occ.state_action.shape[:-1]:
+            raise ValueError(
+                f"policy: Occupancy.state has shape {occ.state.shape}, expected "
+                f"{occ.state_action.shape[:-1]} to match state_action"
+            )
+    else:
+        occ = occupancy(mdp, policy, horizon=horizon, discount=discount, initial=initial)
     if mdp.state_action_features:
         return np.tensordot(occ.state_action, mdp.features, axes=([-2, -1], [0, 1]))
     return occ.state @ mdp.features

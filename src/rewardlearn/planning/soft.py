@@ -18,11 +18,21 @@ from functools import partial
 
 import numpy as np
 
-from rewardlearn._validation import check_positive, check_tol
+from rewardlearn._validation import (
+    as_float_array,
+    check_axis,
+    check_bool,
+    check_optional_positive_int,
+    check_positive,
+    check_tabular_mdp,
+    check_tol,
+)
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.exceptions import ConvergenceWarning
 from rewardlearn.planning._arrays import (
+    VALUE_LIMIT,
     backup,
+    check_value_range,
     column_chunks,
     discounted_backup_matrix,
     iteration_bound,
@@ -56,7 +66,14 @@ def softmax_policy(Q, beta: float = 1.0, *, axis: int = -1) -> np.ndarray:
         Probabilities of the same shape as ``Q``.
     """
     beta = _check_beta(beta)
-    Z = beta * np.asarray(Q, dtype=np.float64)
+    Q = as_float_array(Q, "Q")
+    if Q.ndim == 0 or Q.size == 0:
+        raise ValueError(f"Q: expected action values with an action axis, got shape {Q.shape}")
+    axis = check_axis(axis, Q.ndim)
+    with np.errstate(over="ignore"):
+        Z = beta * Q
+    if not np.all(np.isfinite(Z)):
+        raise ValueError("beta, Q: beta * Q overflows the floating-point range")
     Z -= Z.max(axis=axis, keepdims=True)
     with np.errstate(under="ignore"):
         np.exp(Z, out=Z)
@@ -80,6 +97,7 @@ def boltzmann_policy(mdp: TabularMDP, reward, *, beta: float, **planner_options)
     Returns:
         Policy ``([n,] [H,] S, A)``.
     """
+    beta = _check_beta(beta)
     result = value_iteration(mdp, reward, **planner_options)
     return softmax_policy(result.Q, beta)
 
@@ -142,12 +160,18 @@ def soft_value_iteration(
         A :class:`PlanningResult` whose ``policy`` is the soft-optimal (maximum causal
         entropy) policy, ``([n,] [H,] S, A)``.
     """
+    check_tabular_mdp(mdp)
     beta = _check_beta(beta)
     tol = check_tol(tol)
+    max_iter = check_optional_positive_int(max_iter, "max_iter")
+    extrapolate = check_bool(extrapolate, "extrapolate")
     R, batched = reward_to_internal(mdp, reward)
-    scaled_reward = beta * R
     H = resolve_horizon(mdp, horizon)
+    check_value_range(mdp, R, H, beta)
+    scaled_reward = beta * R
     if H is not None:
+        if V0 is not None:
+            values_to_internal(mdp, V0, R.shape[-1])  # checked, though a horizon needs no start
         U, Z, policy = _soft_backward_induction(mdp, scaled_reward, H)
         return PlanningResult(
             to_public(U / beta, batched), to_public(Z / beta, batched, actions=True),
@@ -156,7 +180,10 @@ def soft_value_iteration(
     if mdp.gamma >= 1.0:
         raise ValueError("gamma: an infinite-horizon problem needs gamma < 1 (or give a horizon)")
     gamma, S, A, n = mdp.gamma, mdp.n_states, mdp.n_actions, R.shape[-1]
-    U = np.zeros((S, n)) if V0 is None else beta * values_to_internal(mdp, V0, n)
+    U = np.zeros((S, n)) if V0 is None else values_to_internal(mdp, V0, n)
+    if V0 is not None and beta * np.max(np.abs(U), initial=0.0) > VALUE_LIMIT:
+        raise ValueError("V0, beta: beta * V0 is beyond the planners' floating-point range")
+    U *= beta
     if max_iter is None:
         soft_scale = np.max(np.abs(R)) + np.log(A) / beta
         scale = np.max(np.abs(U), initial=0.0) / beta + soft_scale / (1.0 - gamma)

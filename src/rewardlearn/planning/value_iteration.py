@@ -8,11 +8,20 @@ from functools import partial
 
 import numpy as np
 
-from rewardlearn._validation import check_tol
+from rewardlearn._validation import (
+    as_float_array,
+    check_axis,
+    check_bool,
+    check_nonnegative,
+    check_optional_positive_int,
+    check_tabular_mdp,
+    check_tol,
+)
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.exceptions import ConvergenceWarning
 from rewardlearn.planning._arrays import (
     backup,
+    check_value_range,
     column_chunks,
     discounted_backup_matrix,
     iteration_bound,
@@ -62,7 +71,14 @@ def greedy_policy(Q, *, tie_tol: float = 0.0, axis: int = -1) -> np.ndarray:
     Returns:
         Probabilities of the same shape as ``Q``.
     """
-    Q = np.asarray(Q, dtype=np.float64)
+    Q = as_float_array(Q, "Q")
+    if Q.ndim == 0 or Q.size == 0:
+        raise ValueError(f"Q: expected action values with an action axis, got shape {Q.shape}")
+    axis = check_axis(axis, Q.ndim)
+    return _greedy(Q, check_nonnegative(tie_tol, "tie_tol", "tolerance"), axis)
+
+
+def _greedy(Q: np.ndarray, tie_tol: float, axis: int) -> np.ndarray:
     best = Q.max(axis=axis, keepdims=True) - tie_tol <= Q
     return best / best.sum(axis=axis, keepdims=True)
 
@@ -110,13 +126,21 @@ def value_iteration(
     Returns:
         A :class:`PlanningResult`.
     """
+    check_tabular_mdp(mdp)
     tol = check_tol(tol)
+    max_iter = check_optional_positive_int(max_iter, "max_iter")
+    if tie_tol is not None:
+        tie_tol = check_nonnegative(tie_tol, "tie_tol", "tolerance")
+    extrapolate = check_bool(extrapolate, "extrapolate")
     R, batched = reward_to_internal(mdp, reward)
     H = resolve_horizon(mdp, horizon)
+    check_value_range(mdp, R, H)
     if H is not None:
+        if V0 is not None:
+            values_to_internal(mdp, V0, R.shape[-1])  # checked, though a horizon needs no start
         V, Q = _backward_induction(mdp, R, H)
         tie = default_tie_tol(Q, mdp.gamma, None) if tie_tol is None else tie_tol
-        policy = greedy_policy(Q, tie_tol=tie, axis=-3)
+        policy = _greedy(Q, tie, -3)
         return PlanningResult(
             to_public(V, batched), to_public(Q, batched, actions=True),
             to_public(policy, batched, actions=True), H, 0.0, True,
@@ -133,7 +157,7 @@ def value_iteration(
             stacklevel=2,
         )
     tie = default_tie_tol(Q, mdp.gamma, tol) if tie_tol is None else tie_tol
-    policy = greedy_policy(Q, tie_tol=tie, axis=0)
+    policy = _greedy(Q, tie, 0)
     return PlanningResult(
         to_public(V, batched), to_public(Q, batched, actions=True),
         to_public(policy, batched, actions=True), iteration, residual, converged,
