@@ -13,7 +13,14 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array, as_rng
+from rewardlearn._validation import (
+    as_float_array,
+    as_rng,
+    check_nonnegative,
+    check_number,
+    check_positive,
+    check_unit_interval,
+)
 from rewardlearn.feedback.choices import Comparison, WeakComparison
 
 __all__ = ["BPrefAnswers", "BPrefTeacher"]
@@ -57,14 +64,17 @@ class BPrefTeacher:
         rng=None,
     ) -> None:
         self.weights = as_float_array(weights, "weights", ndim=1)
-        if not beta > 0:
-            raise ValueError(f"beta: expected a positive rationality, got {beta}")
+        if not (beta == np.inf and not isinstance(beta, bool)):
+            beta = check_positive(beta, "beta", "rationality (or numpy.inf)")
+        myopia = check_number(myopia, "myopia", "discount in (0, 1]")
         if not 0.0 < myopia <= 1.0:
             raise ValueError(f"myopia: expected a discount in (0, 1], got {myopia}")
-        if not 0.0 <= mistake <= 1.0:
-            raise ValueError(f"mistake: expected a probability, got {mistake}")
-        self.beta, self.myopia, self.mistake = float(beta), float(myopia), float(mistake)
-        self.skip_below, self.equal_within = skip_below, equal_within
+        self.beta, self.myopia = float(beta), myopia
+        self.mistake = check_unit_interval(mistake, "mistake", "probability")
+        self.skip_below = None if skip_below is None else check_number(skip_below, "skip_below")
+        self.equal_within = (
+            None if equal_within is None else check_nonnegative(equal_within, "equal_within")
+        )
         self.rng = as_rng(rng)
 
     def returns(self, segments: np.ndarray) -> np.ndarray:

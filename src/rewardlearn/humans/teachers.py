@@ -31,15 +31,24 @@ class BoltzmannTeacher:
         self.beta = check_positive(beta, "beta", "rationality")
         self.rng = as_rng(rng)
 
-    def _log_probabilities(self, query: Choice) -> np.ndarray:
+    def _check_query(self, query) -> None:
         if not isinstance(query, Choice):
             raise TypeError(
                 f"query: expected a choice-type feedback query, got {type(query).__name__}"
             )
+        if query.options.shape[-1] != len(self.weights):
+            raise ValueError(
+                f"query: its options have {query.options.shape[-1]} features, the teacher's "
+                f"weights {len(self.weights)}"
+            )
+
+    def _log_probabilities(self, query: Choice) -> np.ndarray:
+        self._check_query(query)
         return replace(query, chosen=None, beta=self.beta).choice_log_probabilities(self.weights)[0]
 
     def _rank(self, query: Ranking, noise: np.ndarray) -> Ranking:
         """Orders by ``beta r_w + noise``; with Gumbel noise this samples Plackett-Luce."""
+        self._check_query(query)
         utilities = self.beta * query.options @ self.weights + noise  # (m, K)
         k = query.options.shape[1] if query.chosen is None else query.chosen.shape[1]
         return replace(query, chosen=np.argsort(-utilities, axis=1, kind="stable")[:, :k])

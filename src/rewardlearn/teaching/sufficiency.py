@@ -18,7 +18,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import ndtri
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import (
+    as_float_array,
+    check_axis,
+    check_number,
+    check_positive,
+    check_positive_int,
+    check_tabular_mdp,
+)
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import policy_evaluation, value_iteration
 from rewardlearn.planning._arrays import unambiguous_batch
@@ -35,10 +42,33 @@ __all__ = [
 
 
 def _check_level(value: float, name: str) -> float:
-    value = float(value)
-    if not 0.0 < value < 1.0:
-        raise ValueError(f"{name}: expected a probability in (0, 1), got {value}")
-    return value
+    number = check_number(value, name, "probability in (0, 1)")
+    if not 0.0 < number < 1.0:
+        raise ValueError(f"{name}: expected a probability in (0, 1), got {value!r}")
+    return number
+
+
+def _check_bound_settings(epsilon, delta, gamma, k) -> tuple[float, float, float, int]:
+    epsilon = check_positive(epsilon, "epsilon", "accuracy")
+    delta = _check_level(delta, "delta")
+    gamma = check_number(gamma, "gamma", "discount in [0, 1)")
+    if not 0.0 <= gamma < 1.0:
+        raise ValueError(f"gamma: expected a discount in [0, 1), got {gamma!r}")
+    return epsilon, delta, gamma, check_positive_int(k, "k")
+
+
+def _demonstrations_needed(numerator: float, epsilon: float, gamma: float, log_term: float):
+    """``ceil(numerator / (epsilon (1 - gamma))^2 log_term)``, computed in logs.
+
+    Raises ``ValueError`` naming ``epsilon`` when the count is beyond any integer type.
+    """
+    log_count = np.log(numerator) - 2 * np.log(epsilon * (1 - gamma)) + np.log(log_term)
+    if not log_count < 62 * np.log(2):
+        raise ValueError(
+            f"epsilon: the bound asks for about e^{log_count:.1f} demonstrations; choose a "
+            "larger epsilon or a smaller gamma"
+        )
+    return int(np.ceil(np.exp(log_count)))
 
 
 def var_order_statistic(n: int, alpha: float, delta: float) -> int:
@@ -47,8 +77,8 @@ def var_order_statistic(n: int, alpha: float, delta: float) -> int:
     ``k = ceil(n alpha + z_{1-delta} sqrt(n alpha (1 - alpha)) - 0.5)``, clipped to [1, n]
     (the normal approximation to the binomial, with a continuity correction).
     """
-    if n < 1:
-        raise ValueError(f"losses: expected at least one sample, got {n}")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"losses: expected at least one sample, got {n!r}")
     alpha, delta = _check_level(alpha, "alpha"), _check_level(delta, "delta")
     z = ndtri(1.0 - delta)
     k = int(np.ceil(n * alpha + z * np.sqrt(n * alpha * (1.0 - alpha)) - 0.5))
@@ -57,7 +87,10 @@ def var_order_statistic(n: int, alpha: float, delta: float) -> int:
 
 def value_at_risk(losses, alpha: float = 0.95, delta: float = 0.05, *, axis: int = 0):
     """High-confidence upper bound on the alpha-quantile of ``losses`` along ``axis``."""
-    values = np.sort(as_float_array(losses, "losses"), axis=axis)
+    values = as_float_array(losses, "losses")
+    if values.ndim == 0:
+        raise ValueError("losses: expected an array of losses, got a scalar")
+    values = np.sort(values, axis=check_axis(axis, values.ndim))
     k = var_order_statistic(values.shape[axis], alpha, delta)
     return np.take(values, k - 1, axis=axis)
 
@@ -67,7 +100,13 @@ def _values(mdp: TabularMDP, samples, policy) -> tuple[np.ndarray, np.ndarray, n
 
     With a finite horizon these are the values at the first step.
     """
-    rewards = unambiguous_batch(mdp, mdp.reward(as_float_array(samples, "samples", ndim=2)))
+    check_tabular_mdp(mdp)
+    samples = as_float_array(samples, "samples", ndim=2)
+    if len(samples) == 0 or samples.shape[1] != mdp.n_features:
+        raise ValueError(
+            f"samples: expected (n >= 1, {mdp.n_features}) weights, got shape {samples.shape}"
+        )
+    rewards = unambiguous_batch(mdp, mdp.reward(samples))
     uniform = np.full((mdp.n_states, mdp.n_actions), 1 / mdp.n_actions)
     values = (
         value_iteration(mdp, rewards, tol=1e-10).V,
@@ -121,7 +160,7 @@ class SufficiencyResult:
 
     def is_sufficient(self, epsilon: float) -> bool:
         """Whether the value-at-risk of the normalised EVD is below ``epsilon``."""
-        return bool(self.var < epsilon)
+        return bool(self.var < check_number(epsilon, "epsilon", "loss"))
 
     def query_state(self) -> int:
         """The state whose value-at-risk is highest: where a new demonstration helps most."""
@@ -143,6 +182,13 @@ def demonstration_sufficiency(
     Returns:
         A :class:`SufficiencyResult`.
     """
+    check_tabular_mdp(mdp)
+    alpha, delta = _check_level(alpha, "alpha"), _check_level(delta, "delta")
+    map_weights = as_float_array(map_weights, "map_weights", ndim=1)
+    if map_weights.shape != (mdp.n_features,):
+        raise ValueError(
+            f"map_weights: expected ({mdp.n_features},) weights, got shape {map_weights.shape}"
+        )
     policy = value_iteration(mdp, mdp.reward(map_weights), tol=1e-10).policy
     best, judged, uniform = _values(mdp, samples, policy)
     losses = _normalised_loss(best @ mdp.initial, judged @ mdp.initial, uniform @ mdp.initial)
@@ -158,7 +204,8 @@ def abbeel_ng_bound(epsilon: float, delta: float, gamma: float, k: int) -> int:
 
     ``m >= 2 k / (epsilon (1 - gamma))^2 log(2 k / delta)`` for k features in [0, 1].
     """
-    return int(np.ceil(2 * k / (epsilon * (1 - gamma)) ** 2 * np.log(2 * k / delta)))
+    epsilon, delta, gamma, k = _check_bound_settings(epsilon, delta, gamma, k)
+    return _demonstrations_needed(2 * k, epsilon, gamma, np.log(2 * k / delta))
 
 
 def syed_schapire_bound(epsilon: float, delta: float, gamma: float, k: int) -> int:
@@ -166,4 +213,5 @@ def syed_schapire_bound(epsilon: float, delta: float, gamma: float, k: int) -> i
 
     ``m >= 2 / (epsilon (1 - gamma))^2 log(2 k / delta)``.
     """
-    return int(np.ceil(2 / (epsilon * (1 - gamma)) ** 2 * np.log(2 * k / delta)))
+    epsilon, delta, gamma, k = _check_bound_settings(epsilon, delta, gamma, k)
+    return _demonstrations_needed(2, epsilon, gamma, np.log(2 * k / delta))
