@@ -75,7 +75,7 @@ def test_an_empty_batch_of_weights_gives_an_empty_likelihood(name):
     ids=["wrong-d", "wrong-d-batch", "nan", "3-d", "str", "none"],
 )
 def test_log_likelihood_names_bad_weights(name, W):
-    with pytest.raises((ValueError, TypeError), match="^W: "):
+    with pytest.raises((ValueError, TypeError), match=r"^W: "):
         FEEDBACK[name].log_likelihood(W)
 
 
@@ -169,7 +169,7 @@ def test_bad_constructor_arguments_are_named(make, name):
     if name is None:  # an empty ranking set is valid
         assert len(make()) == 0
         return
-    with pytest.raises((ValueError, TypeError), match=f"^{name}"):
+    with pytest.raises((ValueError, TypeError), match=rf"^{name}"):
         make()
 
 
@@ -188,13 +188,13 @@ def test_bad_constructor_arguments_are_named(make, name):
 )
 @pytest.mark.parametrize("beta", [0, -1.0, np.nan, np.inf, "2", True, None, [1.0]])
 def test_rationality_must_be_a_positive_finite_number(make, beta):
-    with pytest.raises(ValueError, match="^beta: expected a positive rationality"):
+    with pytest.raises(ValueError, match=r"^beta: expected a positive rationality"):
         make(beta)
 
 
 @pytest.mark.parametrize("tie", [0, np.inf, "1", True, None])
 def test_tie_must_be_a_positive_finite_number(tie):
-    with pytest.raises(ValueError, match="^tie: expected a positive"):
+    with pytest.raises(ValueError, match=r"^tie: expected a positive"):
         WeakComparison(np.ones((1, 2, D)), [2], tie=tie)
 
 
@@ -216,26 +216,26 @@ def test_integer_arrays_of_any_width_are_accepted():
 
 def test_boltzmann_log_likelihood_checks_its_arrays():
     Q = np.zeros((2, 9, 5))
-    with pytest.raises(ValueError, match="^counts: expected shape"):
+    with pytest.raises(ValueError, match=r"^counts: expected shape"):
         boltzmann_log_likelihood(Q, np.ones((9, 4)), 1.0)
-    with pytest.raises(ValueError, match="^Q: expected an array with 3"):
+    with pytest.raises(ValueError, match=r"^Q: expected an array with 3"):
         boltzmann_log_likelihood(Q[0], np.ones((9, 5)), 1.0)
-    with pytest.raises(ValueError, match="^Q: entries must be finite"):
+    with pytest.raises(ValueError, match=r"^Q: entries must be finite"):
         boltzmann_log_likelihood(np.full((2, 9, 5), np.nan), np.ones((9, 5)), 1.0)
-    with pytest.raises(ValueError, match="^counts: entries must be finite"):
+    with pytest.raises(ValueError, match=r"^counts: entries must be finite"):
         boltzmann_log_likelihood(Q, np.full((9, 5), np.inf), 1.0)
-    with pytest.raises(ValueError, match="^counts: expected non-negative"):
+    with pytest.raises(ValueError, match=r"^counts: expected non-negative"):
         boltzmann_log_likelihood(Q, -np.ones((9, 5)), 1.0)
     assert boltzmann_log_likelihood(Q, np.ones((9, 5)), 1.0).shape == (2,)
 
 
 def test_log_softmax_choice_checks_its_indices():
     utilities = np.zeros((1, 2, 3))
-    with pytest.raises(ValueError, match="^chosen: answer 0 picks option 5"):
+    with pytest.raises(ValueError, match=r"^chosen: answer 0 picks option 5"):
         log_softmax_choice(utilities, np.array([5, 0]))
-    with pytest.raises(ValueError, match="^chosen: expected 2 integer"):
+    with pytest.raises(ValueError, match=r"^chosen: expected 2 integer"):
         log_softmax_choice(utilities, np.array([-0.5, 0.0]))
-    with pytest.raises(ValueError, match="^utilities: expected an array with 3"):
+    with pytest.raises(ValueError, match=r"^utilities: expected an array with 3"):
         log_softmax_choice(utilities[0], np.array([0]))
     np.testing.assert_allclose(log_softmax_choice(utilities, [0, 2]), np.log([[1 / 3, 1 / 3]]))
 
@@ -243,7 +243,7 @@ def test_log_softmax_choice_checks_its_indices():
 def test_torch_likelihoods_check_the_returns():
     torch = pytest.importorskip("torch")
     for item in (FEEDBACK["Choice"], FEEDBACK["Comparison"], FEEDBACK["Ranking"]):
-        with pytest.raises(ValueError, match="^returns: expected shape"):
+        with pytest.raises(ValueError, match=r"^returns: expected shape"):
             item.torch_log_likelihood(torch.zeros(5, 2))
-        with pytest.raises(TypeError, match="^returns: expected a torch tensor"):
+        with pytest.raises(TypeError, match=r"^returns: expected a torch tensor"):
             item.torch_log_likelihood(np.zeros(item.options.shape[:2]))

@@ -51,12 +51,38 @@ _CACHE_CHUNK = 262_144
 """Entries per block on the fast pairwise path, sized to stay in cache (2 MB)."""
 
 
+def _check_query(query, name: str = "query") -> Choice:
+    """``query`` itself, raising unless it is a choice-type pool with at least two options.
+
+    Raises:
+        TypeError: If ``query`` is not a :class:`~rewardlearn.feedback.Choice` (a
+            comparison, weak comparison, K-way choice or ranking).
+        ValueError: If its queries have fewer than two options: a one-option query has
+            only one answer and tells nothing.
+    """
+    if not isinstance(query, Choice):
+        raise TypeError(
+            f"{name}: expected a pool of choice queries (Choice, Comparison, WeakComparison "
+            f"or Ranking), got {type(query).__name__}"
+        )
+    options = getattr(query, "options", None)
+    if not isinstance(options, np.ndarray) or options.ndim != 3 or options.shape[1] < 2:
+        shape = getattr(options, "shape", None)
+        raise ValueError(
+            f"{name}: expected queries of at least two options each, got options of shape {shape}"
+        )
+    return query
+
+
 def _samples(W, query: Choice) -> np.ndarray:
+    _check_query(query)
     weights = as_float_array(W, "W", ndim=2)
     if weights.shape[1] != query.n_features:
         raise ValueError(
             f"W: expected samples with {query.n_features} weights, got shape {weights.shape}"
         )
+    if len(weights) == 0:
+        raise ValueError("W: expected at least one sample of the weights, got none")
     return weights
 
 
@@ -149,6 +175,8 @@ def mutual_information(query: Choice, W, *, bits: bool = False) -> np.ndarray:
         bits: Report in bits rather than nats.
     """
     W = _samples(W, query)
+    if not isinstance(bits, (bool, np.bool_)):
+        raise TypeError(f"bits: expected True or False, got {bits!r}")
     scores = np.empty(query.n_answers)
     if type(query) is Comparison and query.model == "bradley_terry":
         difference = query.beta * (query.options[:, 0] - query.options[:, 1])
@@ -185,9 +213,9 @@ def volume_removal(query: Choice, W) -> np.ndarray:
 
 def volume_removal_rss17(query: Choice, W) -> np.ndarray:
     """Sadigh et al. (2017)'s volume removal for pairs, ``(m,)``; 0 for identical options."""
+    W = _samples(W, query)
     if query.options.shape[1] != 2:
         raise ValueError("query: volume_removal_rss17 is defined for pairwise queries")
-    W = _samples(W, query)
     psi = query.beta * (query.options[:, 0] - query.options[:, 1])
     scores = np.empty(query.n_answers)
     for part in _chunks(query, len(W), 2):

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 
 from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn.active.acquisition import _check_query
 from rewardlearn.active.selection import score
 from rewardlearn.feedback.choices import Choice
 
@@ -117,9 +118,11 @@ def select_batch(
     Returns:
         ``(size,)`` pool indices.
     """
+    _check_query(candidates, "candidates")
     size = check_positive_int(size, "size")
-    if method not in BATCH_METHODS:
+    if not isinstance(method, str) or method not in BATCH_METHODS:
         raise ValueError(f"method: expected one of {BATCH_METHODS}, got {method!r}")
+    pool_factor = check_positive_int(pool_factor, "pool_factor")
     if size > candidates.n_answers:
         raise ValueError(f"size: the pool has only {candidates.n_answers} queries")
     generator = as_rng(rng)
@@ -127,9 +130,7 @@ def select_batch(
     order = np.argsort(-scores, kind="stable")
     if method == "greedy":
         return order[:size]
-    shortlist = order[
-        : min(len(order), max(size, check_positive_int(pool_factor, "pool_factor") * size))
-    ]
+    shortlist = order[: min(len(order), max(size, pool_factor * size))]
     points = _embedding(candidates)[shortlist]
     if method == "medoids":
         picked = _k_medoids(points, size, generator)

@@ -11,8 +11,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.optimize
 
-from rewardlearn._validation import as_rng, check_positive_int
-from rewardlearn.active.selection import score
+from rewardlearn._validation import as_float_array, as_rng, check_positive_int
+from rewardlearn.active.selection import _acquisition, score
+from rewardlearn.feedback._checks import check_rationality
 from rewardlearn.feedback.choices import Comparison
 
 __all__ = ["optimise_pair"]
@@ -40,15 +41,37 @@ def optimise_pair(
 
     Returns:
         ``(2, c)`` controls of both trajectories, and the (unanswered) query.
+
+    Raises:
+        TypeError: If ``task`` has no callable ``features`` and ``n_controls``.
+        ValueError: For a bad acquisition name, restart count, step or belief, or
+            features of the wrong shape.
     """
+    if not callable(getattr(task, "features", None)) or not hasattr(task, "n_controls"):
+        raise TypeError(
+            f"task: expected a query domain with features(controls) and n_controls, got "
+            f"{type(task).__name__}"
+        )
+    c = check_positive_int(task.n_controls, "task.n_controls")
+    _acquisition(acquisition)
+    restarts = check_positive_int(restarts, "restarts")
+    step = check_rationality(step, "step", "finite-difference step")
     generator = as_rng(rng)
-    c = task.n_controls
     offsets = step * np.concatenate([np.eye(2 * c), -np.eye(2 * c)])
+
+    def simulate(controls: np.ndarray) -> np.ndarray:
+        features = as_float_array(task.features(controls), "task.features", ndim=2)
+        if len(features) != len(controls):
+            raise ValueError(
+                f"task.features: expected one row per control sequence ({len(controls)}), got "
+                f"shape {features.shape}"
+            )
+        return features
 
     def scores(flat: np.ndarray) -> np.ndarray:
         """Scores of pairs ``(k, 2c)`` of control sequences, all simulated together."""
         controls = np.clip(flat, -1.0, 1.0).reshape(-1, c)
-        features = task.features(controls).reshape(len(flat), 2, -1)
+        features = simulate(controls).reshape(len(flat), 2, -1)
         return score(Comparison(features), belief, acquisition, rng=generator)
 
     def negative(x: np.ndarray):
@@ -57,7 +80,7 @@ def optimise_pair(
         return -values[0], -gradient
 
     best_x, best_value = None, -np.inf
-    for _ in range(check_positive_int(restarts, "restarts")):
+    for _ in range(restarts):
         start = generator.uniform(-1.0, 1.0, size=2 * c)
         result = scipy.optimize.minimize(
             negative, start, jac=True, method="L-BFGS-B", bounds=[(-1.0, 1.0)] * (2 * c),
@@ -66,4 +89,4 @@ def optimise_pair(
         if -result.fun > best_value:
             best_x, best_value = result.x, -result.fun
     controls = best_x.reshape(2, c)
-    return controls, Comparison(task.features(controls)[None])
+    return controls, Comparison(simulate(controls)[None])

@@ -12,6 +12,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from rewardlearn._validation import check_positive_int
 from rewardlearn.active.selection import ActiveLearner, _acquisition
 from rewardlearn.envs.driver import DriverTask
 from rewardlearn.feedback.choices import Comparison
@@ -51,10 +52,24 @@ def alignment_curves(
         n_samples: Posterior samples.
         progress: Called once per answered query (for a progress bar).
     """
-    if env not in ENVIRONMENTS:
+    if not isinstance(env, str) or env not in ENVIRONMENTS:
         raise ValueError(f"env: expected one of {ENVIRONMENTS}, got {env!r}")
+    if isinstance(acquisitions, (str, bytes)) or not hasattr(acquisitions, "__iter__"):
+        raise TypeError(
+            f"acquisitions: expected a sequence of acquisition names, got "
+            f"{type(acquisitions).__name__}"
+        )
+    acquisitions = list(acquisitions)
     for name in acquisitions:
         _acquisition(name)
+    queries, seeds = check_positive_int(queries, "queries"), check_positive_int(seeds, "seeds")
+    n_trajectories = check_positive_int(n_trajectories, "n_trajectories")
+    if n_trajectories < 2:
+        raise ValueError(f"n_trajectories: expected at least 2 to pair, got {n_trajectories}")
+    n_pairs = check_positive_int(n_pairs, "n_pairs")
+    n_samples = check_positive_int(n_samples, "n_samples")
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress: expected a callable or None, got {type(progress).__name__}")
     rows = []
     for seed in range(seeds):
         rng = np.random.default_rng(seed)

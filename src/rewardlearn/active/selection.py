@@ -6,8 +6,9 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from rewardlearn._validation import as_rng
-from rewardlearn.active.acquisition import ACQUISITIONS
+from rewardlearn._validation import as_float_array, as_rng
+from rewardlearn.active.acquisition import ACQUISITIONS, _check_query
+from rewardlearn.feedback.base import Feedback
 from rewardlearn.feedback.choices import Choice
 from rewardlearn.inference.belief import SampleBelief
 
@@ -15,17 +16,49 @@ __all__ = ["ActiveLearner", "score", "select"]
 
 
 def _acquisition(name: str):
-    try:
-        return ACQUISITIONS[name]
-    except KeyError:
+    if not isinstance(name, str) or name not in ACQUISITIONS:
         raise ValueError(
             f"acquisition: unknown {name!r}; expected one of {', '.join(ACQUISITIONS)}"
+        )
+    return ACQUISITIONS[name]
+
+
+def _belief_samples(belief, n_features: int) -> np.ndarray:
+    """The ``(n, d)`` samples of a belief (anything with ``samples``) or of a raw array."""
+    samples = getattr(belief, "samples", belief)
+    if samples is None or isinstance(samples, (str, bytes, dict)):
+        raise TypeError(
+            f"belief: expected a belief with samples or an (n, d) array of samples, got "
+            f"{type(belief).__name__}"
+        )
+    try:
+        samples = as_float_array(samples, "belief", ndim=2)
+    except TypeError:
+        raise TypeError(
+            f"belief: expected a belief with samples or an (n, d) array of samples, got "
+            f"{type(belief).__name__}"
         ) from None
+    if samples.shape[1] != n_features or len(samples) == 0:
+        raise ValueError(
+            f"belief: expected at least one sample of {n_features} weights (the queries' "
+            f"features), got samples of shape {samples.shape}"
+        )
+    return samples
 
 
 def score(candidates: Choice, belief: SampleBelief | np.ndarray, acquisition: str, *, rng=None):
-    """Scores ``(m,)`` of every candidate query under a belief (or raw samples ``(n, d)``)."""
-    samples = belief.samples if isinstance(belief, SampleBelief) else np.asarray(belief)
+    """Scores ``(m,)`` of every candidate query under a belief (or raw samples ``(n, d)``).
+
+    Args:
+        candidates: The pool of unanswered queries (any choice-type feedback).
+        belief: A belief (anything with ``samples``, such as a
+            :class:`~rewardlearn.inference.SampleBelief` or a particle belief) or samples
+            ``(n, d)``, n >= 1.
+        acquisition: A name from :data:`rewardlearn.active.ACQUISITIONS`.
+        rng: Seed or Generator for the acquisitions that draw (``random``, ``thompson``).
+    """
+    _check_query(candidates, "candidates")
+    samples = _belief_samples(belief, candidates.n_features)
     function = _acquisition(acquisition)
     if acquisition in ("random", "thompson"):
         return function(candidates, samples, rng=rng)
@@ -39,8 +72,14 @@ def select(
 
     Returns:
         Its index in the pool and the query itself (one unanswered question).
+
+    Raises:
+        ValueError: If the pool is empty, the belief has no samples or the acquisition is
+            unknown.
     """
     scores = score(candidates, belief, acquisition, rng=rng)
+    if len(scores) == 0:
+        raise ValueError("candidates: the pool is empty; expected at least one query")
     best = int(np.argmax(scores))
     return best, replace(candidates, options=candidates.options[best : best + 1], chosen=None)
 
@@ -54,8 +93,15 @@ class ActiveLearner:
         candidates: The pool of unanswered queries.
         acquisition: Name of the acquisition function.
         teacher: Anything with ``answer(query)``: a simulated teacher or a person.
+        rng: Seed or Generator (random and Thompson scores, belief updates).
         asked: Pool indices asked so far (not asked again).
         answers: The answered queries, in order.
+
+    Raises:
+        TypeError: If the belief has no ``samples`` and ``update``, the candidates are not
+            a pool of choice queries or the teacher has no callable ``answer``.
+        ValueError: If the pool is empty, the belief's samples do not match it, the
+            acquisition is unknown or ``asked`` holds an index outside the pool.
     """
 
     belief: SampleBelief
@@ -67,8 +113,33 @@ class ActiveLearner:
     answers: list = field(default_factory=list)
 
     def __post_init__(self) -> None:
+        if not callable(getattr(self.belief, "update", None)):
+            raise TypeError(
+                f"belief: expected a belief with samples and update(), got "
+                f"{type(self.belief).__name__}"
+            )
+        _check_query(self.candidates, "candidates")
+        _belief_samples(self.belief, self.candidates.n_features)
+        if self.candidates.n_answers == 0:
+            raise ValueError("candidates: the pool is empty; expected at least one query")
         _acquisition(self.acquisition)
+        if not callable(getattr(self.teacher, "answer", None)):
+            raise TypeError(
+                f"teacher: expected an object with a callable answer(query), got "
+                f"{type(self.teacher).__name__}"
+            )
         self.rng = as_rng(self.rng)
+        for name in ("asked", "answers"):
+            if not isinstance(getattr(self, name), list):
+                raise TypeError(
+                    f"{name}: expected a list, got {type(getattr(self, name)).__name__}"
+                )
+        m = self.candidates.n_answers
+        for index in self.asked:
+            if isinstance(index, bool) or not isinstance(index, (int, np.integer)):
+                raise ValueError(f"asked: expected pool indices in [0, {m}), got {index!r}")
+            if not 0 <= index < m:
+                raise ValueError(f"asked: expected pool indices in [0, {m}), got {index}")
 
     def step(self) -> Choice:
         """Select the best query not yet asked, ask it, and update the belief.
@@ -85,6 +156,10 @@ class ActiveLearner:
             self.candidates, options=self.candidates.options[best : best + 1], chosen=None
         )
         answer = self.teacher.answer(query)
+        if not isinstance(answer, Feedback):
+            raise TypeError(
+                f"teacher: answer(query) returned {type(answer).__name__}, expected feedback"
+            )
         self.asked.append(best)
         self.answers.append(answer)
         self.belief = self.belief.update(answer, rng=self.rng)

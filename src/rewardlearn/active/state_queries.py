@@ -7,12 +7,14 @@ alpha-value-at-risk of that loss is highest is where a demonstration is worth mo
 
 from __future__ import annotations
 
+from numbers import Real
 from typing import NamedTuple
 
 import numpy as np
 
 from rewardlearn._validation import as_float_array
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback._checks import check_mdp
 from rewardlearn.planning import policy_evaluation, value_iteration
 from rewardlearn.planning._arrays import unambiguous_batch
 
@@ -40,9 +42,17 @@ def active_var(mdp: TabularMDP, samples, policy, *, alpha: float = 0.95) -> Stat
         policy: ``(S, A)`` the policy the robot would follow (e.g. optimal for the MAP).
         alpha: Quantile level of the loss.
     """
-    if not 0.0 < alpha < 1.0:
-        raise ValueError(f"alpha: expected a quantile level in (0, 1), got {alpha}")
-    rewards = unambiguous_batch(mdp, mdp.reward(as_float_array(samples, "samples", ndim=2)))
+    if check_mdp(mdp).horizon is not None:
+        raise ValueError("mdp: active_var uses V* of a discounted (infinite-horizon) MDP")
+    if isinstance(alpha, (bool, np.bool_)) or not isinstance(alpha, Real) or not 0 < alpha < 1:
+        raise ValueError(f"alpha: expected a quantile level in (0, 1), got {alpha!r}")
+    weights = as_float_array(samples, "samples", ndim=2)
+    if weights.shape[1] != mdp.n_features or len(weights) == 0:
+        raise ValueError(
+            f"samples: expected at least one sample of {mdp.n_features} weights (the MDP's "
+            f"features), got shape {weights.shape}"
+        )
+    rewards = unambiguous_batch(mdp, mdp.reward(weights))
     loss = value_iteration(mdp, rewards, tol=1e-10).V - policy_evaluation(mdp, policy, rewards)
     var = np.quantile(np.maximum(loss, 0.0), alpha, axis=0)
     return StateRisk(var, int(np.argmax(var)))
