@@ -7,7 +7,11 @@ import inspect
 
 import numpy as np
 
-from rewardlearn._validation import check_positive  # noqa: F401 - re-exported for estimators
+from rewardlearn._validation import (  # noqa: F401 - re-exported for estimators
+    check_choice,
+    check_positive,
+    check_tabular_mdp,
+)
 from rewardlearn.envs.mdp import TabularMDP
 
 REWARD_KINDS = ("linear", "tabular")
@@ -15,6 +19,7 @@ REWARD_KINDS = ("linear", "tabular")
 
 def reward_features(mdp: TabularMDP, kind: str) -> np.ndarray:
     """Features a reward is linear in: the MDP's own, or one-hot per state (tabular)."""
+    check_choice(kind, "reward", REWARD_KINDS)
     if kind == "linear":
         return mdp.features
     if kind == "tabular":

@@ -8,6 +8,8 @@ from typing import NamedTuple
 import numpy as np
 import scipy.optimize
 
+from rewardlearn._validation import check_choice, check_positive, check_positive_int, check_tol
+
 OPTIMISERS = ("lbfgs", "adam")
 
 
@@ -35,6 +37,7 @@ def maximise(
     (Kingma & Ba 2015, Algorithm 1) and learning rate ``lr``, stopping when the gradient's
     sup norm falls below ``tol``.
     """
+    check_settings(optimiser, lr, max_iter, tol)
     if optimiser == "lbfgs":
 
         def negative(x):
@@ -46,8 +49,6 @@ def maximise(
             options={"maxiter": max_iter, "gtol": tol, "ftol": 1e-12},
         )  # fmt: skip
         return Maximum(result.x, -float(result.fun), int(result.nit), bool(result.success))
-    if optimiser != "adam":
-        raise ValueError(f"optimiser: expected one of {OPTIMISERS}, got {optimiser!r}")
     x = np.array(x0, dtype=np.float64)
     adam = AdamAscent(len(x))
     value = -np.inf
@@ -57,6 +58,14 @@ def maximise(
             return Maximum(x, float(value), step - 1, True)
         x = adam.step(x, gradient, lr)
     return Maximum(x, float(value), max_iter, False)
+
+
+def check_settings(optimiser, lr, max_iter, tol) -> None:
+    """Raise naming the first of the optimiser settings that is malformed."""
+    check_choice(optimiser, "optimiser", OPTIMISERS)
+    check_positive(lr, "lr", "learning rate")
+    check_positive_int(max_iter, "max_iter")
+    check_tol(tol)
 
 
 class AdamAscent:

@@ -24,8 +24,11 @@ from collections.abc import Sequence
 import numpy as np
 import scipy.optimize
 
+from rewardlearn._validation import as_rng, check_positive, check_positive_int
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
+    check_choice,
+    check_tabular_mdp,
     linear_reward,
     optional_import,
 )
@@ -110,8 +113,11 @@ class Apprenticeship(EstimatorMixin):
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> Apprenticeship:
         """Collect policies until the expert's feature expectations are matched; returns self."""
-        if self.method not in METHODS:
-            raise ValueError(f"method: expected one of {METHODS}, got {self.method!r}")
+        check_choice(self.method, "method", METHODS)
+        epsilon = check_positive(self.epsilon, "epsilon", "margin")
+        max_iter = check_positive_int(self.max_iter, "max_iter")
+        rng = as_rng(self.random_state)
+        check_tabular_mdp(mdp)
         pairs = demonstration_pairs(mdp, demonstrations)
         horizon, starts = pairs.horizon, pairs.start_distribution(mdp.n_states)
         expert = feature_counts(mdp, demonstrations)
@@ -121,19 +127,18 @@ class Apprenticeship(EstimatorMixin):
             mu = feature_expectations(mdp, policy, horizon=horizon, initial=starts)
             return policy, mu
 
-        rng = np.random.default_rng(self.random_state)
         weights = [rng.standard_normal(mdp.n_features)]
         policy, mu = solve(weights[0])
         policies, points, margins = [policy], [mu], []
         projected = mu
-        for _ in range(self.max_iter - 1):
+        for _ in range(max_iter - 1):
             if self.method == "projection":
                 w = expert - projected
                 margin = float(np.linalg.norm(w))
             else:
                 w, margin = _max_margin(expert, np.array(points))
             margins.append(margin)
-            if margin <= self.epsilon:
+            if margin <= epsilon:
                 break
             policy, mu = solve(w)
             weights.append(w)

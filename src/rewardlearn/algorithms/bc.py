@@ -11,7 +11,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rewardlearn.algorithms._base import EstimatorMixin
+from rewardlearn._validation import check_nonnegative
+from rewardlearn.algorithms._base import EstimatorMixin, check_tabular_mdp
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback.demonstrations import action_counts
@@ -21,8 +22,7 @@ __all__ = ["BehavioralCloning", "smoothed_policy"]
 
 def smoothed_policy(counts: np.ndarray, smoothing: float) -> np.ndarray:
     """``(counts + alpha) / row sums`` for ``(S, A)`` counts; uniform where a row is empty."""
-    if smoothing < 0:
-        raise ValueError(f"smoothing: expected a non-negative number, got {smoothing}")
+    smoothing = check_nonnegative(smoothing, "smoothing")
     smoothed = counts + smoothing
     totals = smoothed.sum(axis=1, keepdims=True)
     uniform = np.full_like(smoothed, 1.0 / counts.shape[1])
@@ -47,7 +47,8 @@ class BehavioralCloning(EstimatorMixin):
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> BehavioralCloning:
         """Count the demonstrated actions; returns self."""
-        self.counts_ = action_counts(mdp, demonstrations)
+        check_nonnegative(self.smoothing, "smoothing")
+        self.counts_ = action_counts(check_tabular_mdp(mdp), demonstrations)
         self.visited_ = self.counts_.sum(axis=1) > 0
         self.policy_ = smoothed_policy(self.counts_, self.smoothing)
         return self

@@ -15,7 +15,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import (
+    as_rng,
+    check_bool,
+    check_choice,
+    check_nonnegative_int,
+    check_positive_int,
+    check_tabular_mdp,
+    check_tol,
+)
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     check_positive,
@@ -102,14 +110,21 @@ class BayesianIRL(EstimatorMixin):
         check_positive(self.step_size, "step_size")
         for name in ("n_samples", "thin", "n_chains"):
             check_positive_int(getattr(self, name), name)
-        if self.burn_in < 0:
-            raise ValueError(f"burn_in: expected a non-negative integer, got {self.burn_in}")
-        if self.proposal not in PROPOSALS:
-            raise ValueError(f"proposal: expected one of {PROPOSALS}, got {self.proposal!r}")
+        check_nonnegative_int(self.burn_in, "burn_in")
+        check_choice(self.proposal, "proposal", PROPOSALS)
+        check_choice(self.reward, "reward", ("linear", "tabular"))
+        target = check_positive(self.target_acceptance, "target_acceptance", "rate")
+        if target >= 1.0:
+            raise ValueError(f"target_acceptance: expected a rate in (0, 1), got {target}")
+        check_positive(self.bound, "bound", "finite box half-width")
+        check_tol(self.tol)
+        check_bool(self.warm_start, "warm_start")
+        as_rng(self.random_state)  # the type is checked here; the stream is drawn in fit
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> BayesianIRL:
         """Sample the posterior over reward weights; returns self."""
         self._check()
+        check_tabular_mdp(mdp)
         if mdp.horizon is not None:
             raise ValueError(
                 "mdp: BayesianIRL works on discounted infinite-horizon MDPs; this one has a "

@@ -12,7 +12,14 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import (
+    as_float_array,
+    as_rng,
+    check_nonnegative,
+    check_positive_int,
+    check_tabular_mdp,
+    check_unit_interval,
+)
 from rewardlearn.algorithms._base import EstimatorMixin
 from rewardlearn.algorithms.bc import smoothed_policy
 from rewardlearn.data.rollouts import rollouts
@@ -29,14 +36,31 @@ Expert = Callable[[np.ndarray], np.ndarray]
 
 def _as_expert(expert, mdp: TabularMDP) -> Expert:
     if callable(expert):
-        return expert
-    policy = np.asarray(expert, dtype=np.float64)
+        return _checked_labels(expert, mdp.n_actions)
+    policy = as_float_array(expert, "expert")
     if policy.shape != (mdp.n_states, mdp.n_actions):
         raise ValueError(
             f"expert: expected a callable or a policy of shape ({mdp.n_states}, "
             f"{mdp.n_actions}), got {policy.shape}"
         )
     return lambda states: policy[states].argmax(axis=1)
+
+
+def _checked_labels(expert, n_actions: int) -> Expert:
+    """``expert`` with its answers checked: one integer action in range per state asked."""
+
+    def label(states: np.ndarray) -> np.ndarray:
+        actions = np.asarray(expert(states))
+        if actions.shape != states.shape or not np.issubdtype(actions.dtype, np.integer):
+            raise ValueError(
+                f"expert: expected {len(states)} integer actions for {len(states)} states, got "
+                f"dtype {actions.dtype} and shape {actions.shape}"
+            )
+        if actions.size and (actions.min() < 0 or actions.max() >= n_actions):
+            raise ValueError(f"expert: actions must lie in [0, {n_actions})")
+        return actions
+
+    return label
 
 
 class DAgger(EstimatorMixin):
@@ -79,26 +103,30 @@ class DAgger(EstimatorMixin):
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory] | None = None) -> DAgger:
         """Run the aggregation rounds, optionally seeded with demonstrations; returns self."""
+        check_tabular_mdp(mdp)
         label = _as_expert(self.expert, mdp)
         n_iter = check_positive_int(self.n_iter, "n_iter")
         n_rollouts = check_positive_int(self.n_rollouts, "n_rollouts")
-        if not 0.0 <= self.beta <= 1.0:
-            raise ValueError(f"beta: expected a mixing decay in [0, 1], got {self.beta}")
+        beta = check_unit_interval(self.beta, "beta", "mixing decay")
+        smoothing = check_nonnegative(self.smoothing, "smoothing")
         H = resolve_horizon(mdp, self.horizon)
         if H is None:
             raise ValueError("horizon: the MDP has no horizon, so DAgger needs one")
         rng = as_rng(self.random_state)
         S, A = mdp.n_states, mdp.n_actions
-        counts = np.zeros((S, A)) if not demonstrations else action_counts(mdp, demonstrations)
-        learner = smoothed_policy(counts, self.smoothing)
+        seeded = demonstrations is not None and not (
+            isinstance(demonstrations, (list, tuple)) and len(demonstrations) == 0
+        )
+        counts = action_counts(mdp, demonstrations) if seeded else np.zeros((S, A))
+        learner = smoothed_policy(counts, smoothing)
         queries = 0
         for i in range(n_iter):
             expert_policy = np.eye(A)[label(np.arange(S))]
-            mixture = self.beta**i * expert_policy + (1 - self.beta**i) * learner
+            mixture = beta**i * expert_policy + (1 - beta**i) * learner
             visited = np.concatenate([t.states for t in rollouts(mdp, mixture, n_rollouts, H, rng)])
             np.add.at(counts, (visited, label(visited)), 1.0)
             queries += len(visited)
-            learner = smoothed_policy(counts, self.smoothing)
+            learner = smoothed_policy(counts, smoothing)
         self.policy_ = learner
         self.counts_ = counts
         self.n_queries_ = queries

@@ -15,7 +15,12 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rewardlearn._validation import check_positive_int
+from rewardlearn._validation import (
+    check_nonnegative,
+    check_positive_int,
+    check_positive_ints,
+    check_tabular_mdp,
+)
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     check_positive,
@@ -36,9 +41,14 @@ def _torch():
 
 def mlp(n_inputs: int, hidden: Sequence[int], n_outputs: int = 1, *, seed: int | None = None):
     """A ReLU multilayer perceptron in double precision, initialised from ``seed``."""
+    sizes = [
+        check_positive_int(n_inputs, "n_inputs"),
+        *check_positive_ints(hidden, "hidden"),
+        check_positive_int(n_outputs, "n_outputs"),
+    ]
+    seed = check_seed(seed)
     torch = _torch()
-    generator = torch.Generator().manual_seed(0 if seed is None else int(seed))
-    sizes = [n_inputs, *hidden, n_outputs]
+    generator = torch.Generator().manual_seed(seed)
     layers = []
     for i, (fan_in, fan_out) in enumerate(itertools.pairwise(sizes)):
         layer = torch.nn.Linear(fan_in, fan_out, dtype=torch.float64)
@@ -50,6 +60,17 @@ def mlp(n_inputs: int, hidden: Sequence[int], n_outputs: int = 1, *, seed: int |
         if i < len(sizes) - 2:
             layers.append(torch.nn.ReLU())
     return torch.nn.Sequential(*layers)
+
+
+def check_seed(seed, name: str = "random_state") -> int:
+    """None (seed 0) or a non-negative int seed for torch, which takes no Generator."""
+    if seed is None:
+        return 0
+    if isinstance(seed, (bool, np.bool_)) or not isinstance(seed, (int, np.integer)):
+        raise TypeError(f"{name}: expected None or an int seed, got {type(seed).__name__}")
+    if not 0 <= seed < 2**63:
+        raise ValueError(f"{name}: expected a seed in [0, 2**63), got {seed}")
+    return int(seed)
 
 
 class DeepMaxEntIRL(EstimatorMixin):
@@ -90,17 +111,21 @@ class DeepMaxEntIRL(EstimatorMixin):
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> DeepMaxEntIRL:
         """Train the reward network on demonstrations; returns self."""
-        torch = _torch()
         lr = check_positive(self.lr, "lr")
         max_iter = check_positive_int(self.max_iter, "max_iter")
+        hidden = check_positive_ints(self.hidden, "hidden")
+        weight_decay = check_nonnegative(self.weight_decay, "weight_decay")
+        seed = check_seed(self.random_state)
+        check_tabular_mdp(mdp)
+        torch = _torch()
         if mdp.state_action_features:
             raise ValueError("mdp: DeepMaxEntIRL learns rewards of state features (S, d)")
         pairs = demonstration_pairs(mdp, demonstrations)
         H = resolve_horizon(mdp, self.horizon)
         _check_horizon(pairs, H)
         start = _adjoint_start(mdp, pairs, H)
-        network = mlp(mdp.n_features, self.hidden, seed=self.random_state)
-        optimiser = torch.optim.Adam(network.parameters(), lr=lr, weight_decay=self.weight_decay)
+        network = mlp(mdp.n_features, hidden, seed=seed)
+        optimiser = torch.optim.Adam(network.parameters(), lr=lr, weight_decay=weight_decay)
         features = torch.as_tensor(mdp.features)
         history, V = [], None
         for _ in range(max_iter):

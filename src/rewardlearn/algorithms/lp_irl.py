@@ -26,7 +26,14 @@ import numpy as np
 import scipy.optimize
 import scipy.sparse as sp
 
-from rewardlearn.algorithms._base import EstimatorMixin, linear_reward, reward_features
+from rewardlearn._validation import check_nonnegative, check_positive
+from rewardlearn.algorithms._base import (
+    EstimatorMixin,
+    check_choice,
+    check_tabular_mdp,
+    linear_reward,
+    reward_features,
+)
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback.demonstrations import action_counts
@@ -35,6 +42,9 @@ from rewardlearn.planning import value_iteration
 __all__ = ["LPIRL", "optimality_margins"]
 
 CONSTRAINTS = ("soft", "hard")
+MAX_BOUND = 1e10
+"""Largest ``R_max``: the LP solver works to an absolute tolerance, so far larger bounds lose
+the reward in rounding (the LP is scale-free, so any bound above the scale of interest works)."""
 
 
 def optimality_margins(mdp: TabularMDP, policy: np.ndarray) -> np.ndarray:
@@ -88,12 +98,14 @@ class LPIRL(EstimatorMixin):
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> LPIRL:
         """Estimate the expert's policy and solve the LP; returns self."""
-        if self.constraints not in CONSTRAINTS:
+        check_choice(self.constraints, "constraints", CONSTRAINTS)
+        check_nonnegative(self.l1, "l1", "penalty")
+        bound = check_positive(self.bound, "bound", "reward bound")
+        if bound > MAX_BOUND:
             raise ValueError(
-                f"constraints: expected one of {CONSTRAINTS}, got {self.constraints!r}"
+                f"bound: expected a reward bound of at most {MAX_BOUND:g}, got {bound}"
             )
-        if self.l1 < 0 or self.bound <= 0:
-            raise ValueError("l1, bound: expected l1 >= 0 and bound > 0")
+        check_tabular_mdp(mdp)
         phi = reward_features(mdp, self.reward)
         if phi.ndim != 2:
             raise ValueError("reward: LP IRL needs state features (S, d)")

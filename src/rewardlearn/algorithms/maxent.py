@@ -21,12 +21,13 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
+from rewardlearn._validation import as_float_array, check_nonnegative, check_tabular_mdp
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     linear_reward,
     reward_features,
 )
-from rewardlearn.algorithms._optimise import maximise
+from rewardlearn.algorithms._optimise import check_settings, maximise
 from rewardlearn.data.trajectory import Pairs, Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import occupancy, soft_value_iteration, value_iteration
@@ -116,12 +117,29 @@ def maxent_log_likelihood(
     Returns:
         A :class:`MaxEntObjective`.
     """
+    check_tabular_mdp(mdp)
+    l2 = check_nonnegative(l2, "l2", "prior strength")
     pairs = demonstration_pairs(mdp, demonstrations)
     H = resolve_horizon(mdp, horizon)
     _check_horizon(pairs, H)
-    phi = mdp.features if features is None else np.asarray(features, dtype=np.float64)
-    return _objective(mdp, pairs, phi, np.asarray(weights, dtype=np.float64), H, l2, V0,
-                      _adjoint_start(mdp, pairs, H))  # fmt: skip
+    phi = mdp.features if features is None else _check_features(mdp, features)
+    w = as_float_array(weights, "weights", ndim=1)
+    if w.shape[0] != phi.shape[-1]:
+        raise ValueError(
+            f"weights: expected {phi.shape[-1]} weights (one per feature), got {w.shape[0]}"
+        )
+    return _objective(mdp, pairs, phi, w, H, l2, V0, _adjoint_start(mdp, pairs, H))
+
+
+def _check_features(mdp: TabularMDP, features) -> np.ndarray:
+    phi = as_float_array(features, "features", ndim=(2, 3))
+    expected = (mdp.n_states,) if phi.ndim == 2 else (mdp.n_states, mdp.n_actions)
+    if phi.shape[:-1] != expected:
+        raise ValueError(
+            f"features: expected shape (S, d) or (S, A, d) with S = {mdp.n_states} and "
+            f"A = {mdp.n_actions}, got {phi.shape}"
+        )
+    return phi
 
 
 def reward_gradient(
@@ -222,8 +240,9 @@ class MaxEntIRL(EstimatorMixin):
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> MaxEntIRL:
         """Learn reward weights from demonstrations; returns self."""
-        if self.l2 < 0:
-            raise ValueError(f"l2: expected a non-negative prior strength, got {self.l2}")
+        check_tabular_mdp(mdp)
+        l2 = check_nonnegative(self.l2, "l2", "prior strength")
+        check_settings(self.optimiser, self.lr, self.max_iter, self.tol)
         pairs = demonstration_pairs(mdp, demonstrations)
         H = resolve_horizon(mdp, self.horizon)
         _check_horizon(pairs, H)
@@ -232,7 +251,7 @@ class MaxEntIRL(EstimatorMixin):
         warm = {"V": None}
 
         def value_and_gradient(w):
-            result = _objective(mdp, pairs, phi, w, H, self.l2, warm["V"], start)
+            result = _objective(mdp, pairs, phi, w, H, l2, warm["V"], start)
             if H is None:
                 warm["V"] = result.soft.V
             return result.value, result.gradient
@@ -243,7 +262,7 @@ class MaxEntIRL(EstimatorMixin):
         )  # fmt: skip
         self.weights_ = best.x
         self.reward_ = linear_reward(phi, best.x)
-        final = _objective(mdp, pairs, phi, best.x, H, self.l2, warm["V"], start)
+        final = _objective(mdp, pairs, phi, best.x, H, l2, warm["V"], start)
         self.soft_policy_ = final.soft.policy
         self.log_likelihood_ = final.value
         self.policy_ = value_iteration(mdp, self.reward_, horizon=H).policy

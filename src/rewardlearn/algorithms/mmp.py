@@ -20,9 +20,11 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from rewardlearn._validation import check_nonnegative, check_positive_int
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     check_positive,
+    check_tabular_mdp,
     linear_reward,
 )
 from rewardlearn.algorithms.bc import smoothed_policy
@@ -68,19 +70,22 @@ class MaxMarginPlanning(EstimatorMixin):
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> MaxMarginPlanning:
         """Minimise the max-margin objective by subgradient descent; returns self."""
+        check_tabular_mdp(mdp)
         C, lr = check_positive(self.C, "C"), check_positive(self.lr, "lr")
+        max_iter = check_positive_int(self.max_iter, "max_iter")
+        loss_scale = check_nonnegative(self.loss_scale, "loss_scale")
         pairs = demonstration_pairs(mdp, demonstrations)
         horizon, starts = pairs.horizon, pairs.start_distribution(mdp.n_states)
         phi = _action_features(mdp, mdp.features)  # (S, A, d)
         expert_features = np.tensordot(
             empirical_occupancy(mdp, demonstrations)[1], phi, axes=([0, 1], [0, 1])
         )
-        loss = self.loss_scale * hamming_loss(mdp, demonstrations)
+        loss = loss_scale * hamming_loss(mdp, demonstrations)
 
         w = np.zeros(mdp.n_features)
         best_w, best_value = w, np.inf
         history = []
-        for t in range(1, self.max_iter + 1):
+        for t in range(1, max_iter + 1):
             augmented = linear_reward(phi, w) + loss  # (S, A)
             policy = value_iteration(mdp, augmented, horizon=horizon).policy
             visits = occupancy(mdp, policy, horizon=horizon, initial=starts).state_action

@@ -12,7 +12,13 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import (
+    as_float_array,
+    as_rng,
+    check_nonnegative,
+    check_positive_int,
+    check_positive_ints,
+)
 from rewardlearn.algorithms._base import EstimatorMixin, check_positive
 from rewardlearn.algorithms.deep_maxent import _torch, mlp
 from rewardlearn.data.trajectory import Trajectory
@@ -20,10 +26,28 @@ from rewardlearn.data.trajectory import Trajectory
 __all__ = ["NeuralBehavioralCloning"]
 
 
+def _check_demonstrations(demonstrations) -> list[Trajectory]:
+    if isinstance(demonstrations, Trajectory) or not hasattr(demonstrations, "__iter__"):
+        raise TypeError(
+            f"demonstrations: expected a sequence of Trajectory objects, got "
+            f"{type(demonstrations).__name__}"
+        )
+    demonstrations = list(demonstrations)
+    if len(demonstrations) == 0:
+        raise ValueError("demonstrations: expected at least one trajectory")
+    for i, d in enumerate(demonstrations):
+        if not isinstance(d, Trajectory):
+            raise TypeError(f"demonstrations[{i}]: expected a Trajectory, got {type(d).__name__}")
+    return demonstrations
+
+
 def _space_kind(action_space) -> tuple[str, int]:
     """``("discrete", n)`` or ``("continuous", dim)`` for a gymnasium action space."""
-    if hasattr(action_space, "n"):
-        return "discrete", int(action_space.n)
+    n = getattr(action_space, "n", None)
+    if n is not None:
+        if not isinstance(n, (int, np.integer)) or n < 1:
+            raise ValueError(f"action_space: expected a positive number of actions, got {n!r}")
+        return "discrete", int(n)
     shape = getattr(action_space, "shape", None)
     if shape is None or len(shape) != 1:
         raise ValueError(
@@ -69,17 +93,29 @@ class NeuralBehavioralCloning(EstimatorMixin):
 
     def fit(self, env, demonstrations: Sequence[Trajectory]) -> NeuralBehavioralCloning:
         """Fit the policy network; ``env`` (or anything with ``action_space``) sets its head."""
-        torch = _torch()
         lr = check_positive(self.lr, "lr")
         epochs = check_positive_int(self.epochs, "epochs")
         batch_size = check_positive_int(self.batch_size, "batch_size")
-        if len(demonstrations) == 0:
-            raise ValueError("demonstrations: expected at least one trajectory")
+        hidden = check_positive_ints(self.hidden, "hidden")
+        weight_decay = check_nonnegative(self.weight_decay, "weight_decay")
+        rng = as_rng(self.random_state)
+        if not hasattr(env, "action_space"):
+            raise TypeError(f"env: expected an environment with an action_space, got {env!r}")
+        demonstrations = _check_demonstrations(demonstrations)
+        torch = _torch()
         self.kind_, width = _space_kind(env.action_space)
-        observations = np.concatenate(
-            [np.asarray(d.states, dtype=np.float64) for d in demonstrations]
-        )
-        actions = np.concatenate([np.asarray(d.actions) for d in demonstrations])
+        observations = np.concatenate([d.states for d in demonstrations]).astype(np.float64)
+        actions = np.concatenate([d.actions for d in demonstrations])
+        if self.kind_ == "discrete" and not np.issubdtype(actions.dtype, np.integer):
+            raise ValueError(
+                f"demonstrations: a Discrete action space needs integer actions, got dtype "
+                f"{actions.dtype}"
+            )
+        if self.kind_ == "continuous" and actions.size != len(actions) * width:
+            raise ValueError(
+                f"demonstrations: expected {width} numbers per action for the Box action "
+                f"space, got actions of shape {actions.shape[1:]}"
+            )
         if observations.ndim != 2:
             raise ValueError(
                 "demonstrations: expected flat observation vectors, got shape "
@@ -87,19 +123,14 @@ class NeuralBehavioralCloning(EstimatorMixin):
             )
         if self.kind_ == "discrete" and (actions.min() < 0 or actions.max() >= width):
             raise ValueError(f"demonstrations: discrete actions must lie in [0, {width})")
-        rng = as_rng(self.random_state)
         # inputs are standardised with the demonstrations' statistics
         self.observation_mean_ = observations.mean(axis=0)
         self.observation_scale_ = np.where(
             observations.std(axis=0) > 0, observations.std(axis=0), 1.0
         )
         observations = (observations - self.observation_mean_) / self.observation_scale_
-        self.network_ = mlp(
-            observations.shape[1], self.hidden, width, seed=int(rng.integers(2**31))
-        )
-        optimiser = torch.optim.Adam(
-            self.network_.parameters(), lr=lr, weight_decay=self.weight_decay
-        )
+        self.network_ = mlp(observations.shape[1], hidden, width, seed=int(rng.integers(2**31)))
+        optimiser = torch.optim.Adam(self.network_.parameters(), lr=lr, weight_decay=weight_decay)
         x = torch.as_tensor(observations)
         if self.kind_ == "discrete":
             y = torch.as_tensor(actions.astype(np.int64))
@@ -122,15 +153,22 @@ class NeuralBehavioralCloning(EstimatorMixin):
         return self
 
     def _outputs(self, observations) -> np.ndarray:
+        if not hasattr(self, "network_"):
+            raise ValueError(f"{type(self).__name__}: not fitted yet; call fit first")
+        raw = np.atleast_2d(as_float_array(observations, "observations", ndim=(1, 2)))
+        if raw.shape[1] != len(self.observation_mean_):
+            raise ValueError(
+                f"observations: expected {len(self.observation_mean_)} numbers per observation, "
+                f"got shape {raw.shape}"
+            )
         torch = _torch()
         with torch.no_grad():
-            raw = np.atleast_2d(np.asarray(observations, dtype=np.float64))
             batch = torch.as_tensor((raw - self.observation_mean_) / self.observation_scale_)
             return self.network_(batch).numpy()
 
     def predict_proba(self, observations) -> np.ndarray:
         """Action probabilities ``(n, A)`` (discrete action spaces)."""
-        if self.kind_ != "discrete":
+        if getattr(self, "kind_", "discrete") != "discrete":
             raise ValueError("predict_proba: the action space is continuous")
         logits = self._outputs(observations)
         logits -= logits.max(axis=1, keepdims=True)

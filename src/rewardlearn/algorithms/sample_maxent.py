@@ -26,7 +26,13 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from scipy.special import logsumexp
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import (
+    as_rng,
+    check_callable,
+    check_nonnegative,
+    check_positive_int,
+    check_unit_interval,
+)
 from rewardlearn.algorithms._base import EstimatorMixin, check_positive
 from rewardlearn.algorithms._optimise import AdamAscent
 from rewardlearn.data.gym_rollouts import gym_rollouts
@@ -118,24 +124,25 @@ class SampleMaxEntIRL(EstimatorMixin):
 
     def fit(self, env, demonstrations: Sequence[Trajectory]) -> SampleMaxEntIRL:
         """Alternate sampling, reward and policy updates; returns self."""
-        n_obs = getattr(env.observation_space, "n", None)
-        n_actions = getattr(env.action_space, "n", None)
-        if n_obs is None or n_actions is None:
-            raise ValueError("env: SampleMaxEntIRL needs Discrete observation and action spaces")
-        if len(demonstrations) == 0:
-            raise ValueError("demonstrations: expected at least one trajectory")
+        check_callable(self.features, "features")
         n_iter = check_positive_int(self.n_iter, "n_iter")
         n_samples = check_positive_int(self.n_samples, "n_samples")
+        reward_steps = check_positive_int(self.reward_steps, "reward_steps")
         lr, policy_lr = check_positive(self.lr, "lr"), check_positive(self.policy_lr, "policy_lr")
-        if not 0.0 <= self.discount <= 1.0:
-            raise ValueError(f"discount: expected a value in [0, 1], got {self.discount}")
+        discount = check_unit_interval(self.discount, "discount")
+        l2 = check_nonnegative(self.l2, "l2", "prior strength")
         rng = as_rng(self.random_state)
+        n_obs = getattr(getattr(env, "observation_space", None), "n", None)
+        n_actions = getattr(getattr(env, "action_space", None), "n", None)
+        if n_obs is None or n_actions is None:
+            raise ValueError("env: SampleMaxEntIRL needs Discrete observation and action spaces")
+        demonstrations = _check_discrete(demonstrations, int(n_obs), int(n_actions))
         horizon = (
             max(len(d) for d in demonstrations)
             if self.horizon is None
             else check_positive_int(self.horizon, "horizon")
         )
-        demos = _Batch(demonstrations, self.features, self.discount)
+        demos = _Batch(demonstrations, self.features, discount)
         expert_features = demos.features.mean(axis=0)
 
         logits = np.zeros((int(n_obs), int(n_actions)))
@@ -145,7 +152,7 @@ class SampleMaxEntIRL(EstimatorMixin):
         for _ in range(n_iter):
             policy = _softmax(logits)
             samples = gym_rollouts(env, _sampler(policy, rng), n_samples, horizon=horizon, rng=rng)
-            batch = _Batch(samples, self.features, self.discount)
+            batch = _Batch(samples, self.features, discount)
             past_logits.append(logits.copy())
             pool.append(batch)
             features = np.concatenate([b.features for b in pool])
@@ -153,16 +160,16 @@ class SampleMaxEntIRL(EstimatorMixin):
             log_q = np.concatenate(
                 [logsumexp(b.log_probability(np.array(past_logits)), axis=0) for b in pool]
             ) - np.log(len(past_logits))
-            for _ in range(self.reward_steps):
+            for _ in range(reward_steps):
                 log_weights = features @ w - log_q
                 weights = np.exp(log_weights - logsumexp(log_weights))
-                gradient = expert_features - weights @ features - self.l2 * w
+                gradient = expert_features - weights @ features - l2 * w
                 w = adam.step(w, gradient, lr)
             log_weights = features @ w - log_q
             history.append(
                 float(expert_features @ w - (logsumexp(log_weights) - np.log(len(log_weights))))
             )
-            logits = logits + policy_lr * _policy_gradient(batch, policy, w, self.discount)
+            logits = logits + policy_lr * _policy_gradient(batch, policy, w, discount)
         self.weights_ = w
         self.policy_ = _softmax(logits)
         self.log_likelihood_ = np.array(history)
@@ -171,6 +178,30 @@ class SampleMaxEntIRL(EstimatorMixin):
     def reward(self, states, actions) -> np.ndarray:
         """The learned per-step reward ``f(s, a) . w`` for arrays of states and actions."""
         return np.asarray(self.features(np.asarray(states), np.asarray(actions))) @ self.weights_
+
+
+def _check_discrete(demonstrations, n_obs: int, n_actions: int) -> list[Trajectory]:
+    """Demonstrations with integer observations and actions inside the Discrete spaces."""
+    if isinstance(demonstrations, Trajectory) or not hasattr(demonstrations, "__iter__"):
+        raise TypeError(
+            "demonstrations: expected a sequence of Trajectory objects, got "
+            f"{type(demonstrations).__name__}"
+        )
+    demonstrations = list(demonstrations)
+    if len(demonstrations) == 0:
+        raise ValueError("demonstrations: expected at least one trajectory")
+    for i, d in enumerate(demonstrations):
+        if not isinstance(d, Trajectory):
+            raise TypeError(f"demonstrations[{i}]: expected a Trajectory, got {type(d).__name__}")
+        for name, values, bound in (("states", d.states, n_obs), ("actions", d.actions, n_actions)):
+            if values.ndim != 1 or not np.issubdtype(values.dtype, np.integer):
+                raise ValueError(
+                    f"demonstrations[{i}]: Discrete spaces need integer {name}, got dtype "
+                    f"{values.dtype} and shape {values.shape}"
+                )
+            if values.size and (values.min() < 0 or values.max() >= bound):
+                raise ValueError(f"demonstrations[{i}]: {name} must lie in [0, {bound})")
+    return demonstrations
 
 
 def _softmax(logits: np.ndarray) -> np.ndarray:
