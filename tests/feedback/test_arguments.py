@@ -1,5 +1,7 @@
 """Bad arguments to the feedback types fail with a ValueError or TypeError naming them."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -24,7 +26,10 @@ from rewardlearn.feedback import (
     WeakComparison,
     action_counts,
     boltzmann_log_likelihood,
+    feedback_metadata,
+    load_feedback,
     log_softmax_choice,
+    save_feedback,
 )
 
 MDP = rl.envs.feature_gridworld(3, 3, gamma=0.9, slip=0.1, rng=0)
@@ -247,3 +252,149 @@ def test_torch_likelihoods_check_the_returns():
             item.torch_log_likelihood(torch.zeros(5, 2))
         with pytest.raises(TypeError, match=r"^returns: expected a torch tensor"):
             item.torch_log_likelihood(np.zeros(item.options.shape[:2]))
+
+
+HEADER = json.dumps({"format": "rewardlearn.feedback", "version": 1})
+
+
+def write(tmp_path, *records, raw=None):
+    path = tmp_path / "answers.jsonl"
+    lines = [HEADER, *(json.dumps(record) for record in records)]
+    path.write_bytes(("\n".join(lines) + "\n").encode() if raw is None else raw)
+    return path
+
+
+def test_line_separators_inside_strings_do_not_split_records(tmp_path):
+    path = tmp_path / "answers.jsonl"
+    header = {"format": "rewardlearn.feedback", "version": 1, "metadata": {"who": "a\u2028b\x85c"}}
+    record = {"type": "Comparison", "options": [[[0, 1], [1, 0]]], "chosen": [0], "note": "\u2029"}
+    text = json.dumps(header, ensure_ascii=False) + "\r\n" + json.dumps(record, ensure_ascii=False)
+    path.write_text(text + "\r\n", encoding="utf-8")
+    [item] = load_feedback(path)
+    assert isinstance(item, Comparison) and item.chosen.tolist() == [0]
+    assert feedback_metadata(path) == {"who": "a\u2028b\x85c"}
+
+
+def test_deeply_nested_json_names_the_line(tmp_path):
+    path = write(tmp_path, raw=(HEADER + "\n" + "[" * 100_000 + "]" * 100_000 + "\n").encode())
+    with pytest.raises(ValueError, match=r"answers\.jsonl: line 2: not JSON \(nested too deeply"):
+        load_feedback(path)
+    path.write_bytes(b"[" * 100_000 + b"]" * 100_000)
+    with pytest.raises(ValueError, match=r"answers\.jsonl: line 1 is not JSON"):
+        load_feedback(path)
+    with pytest.raises(ValueError, match=r"answers\.jsonl: line 1 is not JSON"):
+        feedback_metadata(path)
+
+
+def test_text_that_is_not_utf8_names_the_path(tmp_path):
+    path = write(tmp_path, raw=HEADER.encode() + b"\n\xff\xfe\n")
+    with pytest.raises(ValueError, match=r"answers\.jsonl: expected UTF-8 text"):
+        load_feedback(path)
+    path.write_bytes(b"\xff" + HEADER.encode())
+    with pytest.raises(ValueError, match=r"answers\.jsonl: expected UTF-8 text"):
+        feedback_metadata(path)
+
+
+@pytest.mark.parametrize(
+    ("record", "message"),
+    [
+        (
+            {"type": "Demonstration", "trajectories": [{"states": [0, 1], "actions": [0.0, 1.5]}]},
+            r"line 2: trajectories\[0\]\.actions: expected an array of integer action",
+        ),
+        (
+            {"type": "Demonstration", "trajectories": [{"states": [0.0, 1.0], "actions": [0, 1]}]},
+            r"line 2: trajectories\[0\]\.states: expected an array of integer state",
+        ),
+        (
+            {"type": "Demonstration", "trajectories": [{"states": [0, 1], "actions": [True, 0]}]},
+            r"line 2: trajectories\[0\]\.actions",
+        ),
+        ({"type": "Demonstration", "trajectories": {"states": [0]}}, "line 2: trajectories"),
+        ({"type": "Demonstration", "trajectories": [[0, 1]]}, r"line 2: trajectories\[0\]"),
+        (
+            {
+                "type": "Demonstration",
+                "trajectories": [{"states": [0], "actions": [0]}],
+                "horizon": True,
+            },
+            "line 2: horizon",
+        ),
+        ({"type": "Comparison", "options": [[[True, 0], [1, 0]]], "chosen": [0]}, "options"),
+        ({"type": "Comparison", "options": [[["a", 0], [1, 0]]], "chosen": [0]}, "options"),
+        ({"type": "Comparison", "options": [[[0], [1, 0]]], "chosen": [0]}, "options"),
+        ({"type": "Comparison", "options": [[[0, 1], [1, 0]]], "chosen": [0.0]}, "chosen"),
+        ({"type": "Comparison", "options": [[[0, 1], [1, 0]]], "chosen": [True]}, "chosen"),
+        ({"type": "Comparison", "options": [[[0, 1], [1, 0]]], "chosen": [-1]}, "chosen"),
+        ({"type": "Comparison", "options": [[[0, 1], [1, 0]]], "chosen": [0], "beta": "2"}, "beta"),
+        (
+            {"type": "Comparison", "options": [[[0, 1], [1, 0]]], "chosen": [0], "beta": 1e999},
+            "beta",
+        ),
+        (
+            {"type": "Comparison", "options": [[[0, 1], [1, 0]]], "chosen": [0], "beta": 10**400},
+            "beta",
+        ),
+        (
+            {"type": "WeakComparison", "options": [[[0, 1], [1, 0]]], "chosen": [2], "tie": True},
+            "tie",
+        ),
+        ({"type": "Comparison", "options": [[[0, 1], [1, 0]]], "chosen": [0], "model": 3}, "model"),
+        ({"type": "EStop", "step_features": [[0, 1], [1, 0]], "stop": 0.5}, "stop"),
+        ({"type": "EStop", "step_features": [[0, 1], [1, 0]], "stop": False}, "stop"),
+        ({"type": "EStop", "step_features": [[0, True], [1, 0]], "stop": 0}, "step_features"),
+        ({"type": "Critique", "states": [1.0], "actions": [0], "good": [True]}, "states"),
+        ({"type": "Critique", "states": [1], "actions": [0], "good": ["no"]}, "good"),
+        ({"type": "Critique", "states": [1], "actions": [0], "good": [1]}, "good"),
+        ({"type": "Critique", "states": [-1], "actions": [0], "good": [True]}, "states"),
+        ({"type": ["Comparison"]}, "line 2: expected an object with a 'type'"),
+        ([1, 2], "line 2: expected an object with a 'type'"),
+    ],
+)
+def test_records_of_the_wrong_kind_are_refused_by_name(tmp_path, record, message):
+    with pytest.raises(ValueError, match=message):
+        load_feedback(write(tmp_path, record), mdp=MDP)
+
+
+def test_saved_demonstrations_and_critiques_load_back(tmp_path):
+    path = tmp_path / "answers.jsonl"
+    items = [FEEDBACK["Demonstration"], FEEDBACK["Critique"], FEEDBACK["EStop"]]
+    save_feedback(path, items, metadata={"env": "grid"})
+    loaded = load_feedback(path, mdp=MDP)
+    W = np.random.default_rng(0).normal(size=(3, D))
+    for before, after in zip(items, loaded, strict=True):
+        np.testing.assert_allclose(after.log_likelihood(W), before.log_likelihood(W))
+
+
+@pytest.mark.parametrize("version", [True, 1.0, "1", None])
+def test_the_version_must_be_the_integer_one(tmp_path, version):
+    path = tmp_path / "answers.jsonl"
+    path.write_text(json.dumps({"format": "rewardlearn.feedback", "version": version}) + "\n")
+    with pytest.raises(ValueError, match="schema version"):
+        load_feedback(path)
+
+
+def test_io_arguments_are_named(tmp_path):
+    path = tmp_path / "saved.jsonl"
+    item = FEEDBACK["Comparison"]
+    with pytest.raises(TypeError, match=r"^path: expected a file path"):
+        load_feedback(None)
+    with pytest.raises(TypeError, match=r"^path: expected a file path"):
+        feedback_metadata(3)
+    with pytest.raises(TypeError, match=r"^path: expected a file path"):
+        save_feedback(None, [item])
+    with pytest.raises(TypeError, match=r"^mdp: expected a TabularMDP"):
+        load_feedback(write(tmp_path), mdp="grid")
+    with pytest.raises(TypeError, match=r"^feedback: expected a sequence"):
+        save_feedback(path, item)
+    with pytest.raises(TypeError, match=r"^feedback\[1\]: expected a feedback item"):
+        save_feedback(path, [item, "yes"])
+    with pytest.raises(TypeError, match=r"^feedback\[0\]: saving Improvement"):
+        save_feedback(path, [FEEDBACK["Improvement"]])
+    with pytest.raises(TypeError, match=r"^metadata: expected a dict"):
+        save_feedback(path, [item], metadata=["env"])
+    with pytest.raises(TypeError, match=r"^metadata: expected JSON-serialisable"):
+        save_feedback(path, [item], metadata={"seed": np.arange(3)})
+    with pytest.raises(ValueError, match=r"^metadata: expected finite numbers"):
+        save_feedback(path, [item], metadata={"score": float("nan")})
+    assert not path.exists()

@@ -45,7 +45,10 @@ def check_rationality(value, name: str = "beta", what: str = "rationality") -> f
     """``value`` as a positive finite float; booleans, strings and arrays are refused."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, Real):
         raise ValueError(f"{name}: expected a positive {what}, got {value!r}")
-    number = float(value)
+    try:
+        number = float(value)
+    except OverflowError:  # an integer beyond the float range
+        number = np.inf
     if not (np.isfinite(number) and number > 0):
         raise ValueError(f"{name}: expected a positive {what}, got {number}")
     return number

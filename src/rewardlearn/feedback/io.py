@@ -17,6 +17,7 @@ import numpy as np
 from rewardlearn.data.io import atomic_write_text
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.feedback._checks import check_mdp
 from rewardlearn.feedback.base import Feedback
 from rewardlearn.feedback.choices import Choice, Comparison, Ranking, WeakComparison
 from rewardlearn.feedback.demonstrations import Demonstration, StateActionDemonstration
@@ -62,13 +63,37 @@ def _record(item: Feedback) -> dict:
     if name == "Critique":
         return {"type": name, "states": item.states.tolist(), "actions": item.actions.tolist(),
                 "good": item.good.tolist(), "beta": item.beta}  # fmt: skip
-    raise TypeError(f"feedback: saving {name} is not supported")
+    raise TypeError(f"saving {name} is not supported")
 
 
 def feedback_to_text(feedback: Sequence[Feedback], *, metadata=None) -> str:
-    """The JSON-lines text :func:`save_feedback` writes (for sending over a network, say)."""
+    """The JSON-lines text :func:`save_feedback` writes (for sending over a network, say).
+
+    Raises:
+        TypeError: If ``feedback`` is not a sequence of supported feedback items or
+            ``metadata`` is not a JSON-serialisable dict.
+        ValueError: If ``metadata`` holds NaN or infinite numbers.
+    """
+    if isinstance(feedback, (Feedback, str, bytes, dict)) or not hasattr(feedback, "__iter__"):
+        raise TypeError(
+            f"feedback: expected a sequence of feedback items, got {type(feedback).__name__}"
+        )
+    if metadata is not None and not isinstance(metadata, dict):
+        raise TypeError(f"metadata: expected a dict or None, got {type(metadata).__name__}")
     header = {"format": FORMAT_NAME, "version": FEEDBACK_SCHEMA_VERSION, "metadata": metadata or {}}
-    lines = [json.dumps(header)] + [json.dumps(_record(item), allow_nan=False) for item in feedback]
+    try:
+        lines = [json.dumps(header, allow_nan=False)]
+    except TypeError as error:
+        raise TypeError(f"metadata: expected JSON-serialisable values ({error})") from None
+    except ValueError as error:
+        raise ValueError(f"metadata: expected finite numbers ({error})") from None
+    for i, item in enumerate(feedback):
+        if not isinstance(item, Feedback):
+            raise TypeError(f"feedback[{i}]: expected a feedback item, got {type(item).__name__}")
+        try:
+            lines.append(json.dumps(_record(item), allow_nan=False))
+        except TypeError as error:
+            raise TypeError(f"feedback[{i}]: {error}") from None
     return "\n".join(lines) + "\n"
 
 
@@ -81,20 +106,60 @@ def save_feedback(path: str | os.PathLike, feedback: Sequence[Feedback], *, meta
             E-stops and critiques.
         metadata: Optional JSON-serialisable notes (environment name, who answered, ...).
     """
+    _check_path(path)
     atomic_write_text(path, feedback_to_text(feedback, metadata=metadata))
 
 
-def feedback_metadata(path: str | os.PathLike) -> dict:
-    """The metadata in the header of a feedback file (the environment it was given in, ...)."""
-    with open(path, encoding="utf-8") as file:
-        first = file.readline()
+def _check_path(path) -> None:
+    if not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path: expected a file path, got {type(path).__name__}")
+
+
+def _decode(data: bytes, path) -> str:
     try:
-        header = json.loads(first)
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ValueError(
+            f"{path}: expected UTF-8 text, found byte {data[error.start]:#04x} at offset "
+            f"{error.start} ({error.reason})"
+        ) from None
+
+
+def _lines(text: str) -> list[str]:
+    """Lines split on line feeds only: JSON strings may hold U+2028, U+0085 and the like."""
+    lines = text.split("\n")
+    if lines[-1] == "":
+        lines.pop()
+    return [line[:-1] if line.endswith("\r") else line for line in lines]
+
+
+def _parse(line: str, where: str, what: str = "not JSON"):
+    try:
+        return json.loads(line)
     except json.JSONDecodeError as error:
-        raise ValueError(f"{path}: line 1 is not JSON ({error})") from None
+        raise ValueError(f"{where}: {what} ({error})") from None
+    except RecursionError:
+        raise ValueError(f"{where}: {what} (nested too deeply to read)") from None
+
+
+def _header(line: str, path) -> dict:
+    header = _parse(line, str(path), "line 1 is not JSON")
     if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
         raise ValueError(f"{path}: not a rewardlearn feedback file (format {FORMAT_NAME!r})")
-    metadata = header.get("metadata") or {}
+    return header
+
+
+def feedback_metadata(path: str | os.PathLike) -> dict:
+    """The metadata in the header of a feedback file (the environment it was given in, ...).
+
+    Raises:
+        TypeError: If ``path`` is not a path.
+        ValueError: If the file is not UTF-8 or does not start with a feedback header.
+    """
+    _check_path(path)
+    with open(path, "rb") as file:
+        first = _lines(_decode(file.readline(), path) or "\n")
+    metadata = _header(first[0] if first else "", path).get("metadata") or {}
     return metadata if isinstance(metadata, dict) else {}
 
 
@@ -104,24 +169,63 @@ def _require(record: dict, fields: Sequence[str], where: str) -> None:
         raise ValueError(f"{where}: missing field(s) {missing}")
 
 
+def _array(value, name: str, kinds: str, expected: str) -> np.ndarray:
+    """``value`` (a JSON list) as an array whose dtype kind is one of ``kinds``.
+
+    Booleans are not read as numbers, nor floats as indices.
+    """
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected an array of {expected}, got ragged lists") from None
+    if array.dtype.kind not in kinds and not (array.size == 0 and array.dtype.kind == "f"):
+        raise ValueError(f"{name}: expected an array of {expected}, got {array.dtype.name} data")
+    if _holds_bool(value):  # numpy reads [true, 0] as integers
+        raise ValueError(f"{name}: expected an array of {expected}, got booleans")
+    return array.astype(np.int64) if kinds == "iu" else array
+
+
+def _holds_bool(value) -> bool:
+    stack = [value]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, bool):
+            return True
+        if isinstance(item, list):
+            stack.extend(item)
+    return False
+
+
+def _trajectory(value, name: str) -> Trajectory:
+    if not isinstance(value, dict):
+        raise ValueError(f"{name}: expected an object with states and actions")
+    for key in ("states", "actions"):
+        if key not in value:
+            raise ValueError(f"missing field {key!r} in {name}")
+    states = _array(value["states"], f"{name}.states", "iu", "integer state indices")
+    actions = _array(value["actions"], f"{name}.actions", "iu", "integer action indices")
+    return Trajectory(states, actions)
+
+
 def _build(record, mdp: TabularMDP | None, where: str) -> Feedback:
-    if not isinstance(record, dict) or "type" not in record:
+    if not isinstance(record, dict) or not isinstance(record.get("type"), str):
         raise ValueError(f"{where}: expected an object with a 'type'")
     name = record["type"]
     if name in _CHOICES:
         _require(record, ("options", "chosen"), where)
         extras = {key: record[key] for key in _EXTRA_FIELDS.get(name, ()) if key in record}
         return _CHOICES[name](
-            np.asarray(record["options"], dtype=float), record["chosen"],
+            _array(record["options"], "options", "iuf", "numbers"), record["chosen"],
             beta=record.get("beta", 1.0), **extras,
         )  # fmt: skip
     if name in _DEMONSTRATIONS:
         _require(record, ("trajectories",), where)
         if mdp is None:
             raise ValueError(f"{where}: a {name} record needs the mdp it was given in")
+        if not isinstance(record["trajectories"], list):
+            raise ValueError("trajectories: expected a list of trajectories")
         trajectories = [
-            Trajectory(np.asarray(t["states"]), np.asarray(t["actions"]))
-            for t in record["trajectories"]
+            _trajectory(t, f"trajectories[{i}]") for i, t in enumerate(record["trajectories"])
         ]
         options = {"beta": record.get("beta", 1.0)}
         if name == "Demonstration" and record.get("horizon") is not None:
@@ -132,7 +236,7 @@ def _build(record, mdp: TabularMDP | None, where: str) -> Feedback:
     if name == "EStop":
         _require(record, ("step_features", "stop"), where)
         return EStop(
-            np.asarray(record["step_features"], dtype=float), record["stop"],
+            _array(record["step_features"], "step_features", "iuf", "numbers"), record["stop"],
             beta=record.get("beta", 1.0),
         )  # fmt: skip
     if name == "Critique":
@@ -149,21 +253,29 @@ def _build(record, mdp: TabularMDP | None, where: str) -> Feedback:
 def load_feedback(path: str | os.PathLike, mdp: TabularMDP | None = None) -> list[Feedback]:
     """Read a file written by :func:`save_feedback`, validating every record.
 
+    Lines end at line feeds only (a trailing carriage return is dropped), so JSON strings
+    may hold any other character.
+
+    Args:
+        path: The file.
+        mdp: The MDP that demonstration and critique records were given in.
+
     Raises:
-        ValueError: For a file that is not a rewardlearn feedback file, an unsupported
-            version, or a record with a missing field, an unknown type or an out-of-range
-            option index; the message names the line.
+        TypeError: If ``path`` is not a path or ``mdp`` is neither None nor a TabularMDP.
+        ValueError: For a file that is not UTF-8 text or not a rewardlearn feedback file,
+            an unsupported version, or a record with a missing field, an unknown type, a
+            value of the wrong kind or an out-of-range index; the message names the file
+            and the line.
     """
-    lines = Path(path).read_text(encoding="utf-8").splitlines()
+    _check_path(path)
+    if mdp is not None:
+        check_mdp(mdp)
+    lines = _lines(_decode(Path(path).read_bytes(), path))
     if not lines:
         raise ValueError(f"{path}: empty file")
-    try:
-        header = json.loads(lines[0])
-    except json.JSONDecodeError as error:
-        raise ValueError(f"{path}: line 1 is not JSON ({error})") from None
-    if not isinstance(header, dict) or header.get("format") != FORMAT_NAME:
-        raise ValueError(f"{path}: not a rewardlearn feedback file (format {FORMAT_NAME!r})")
-    if header.get("version") != FEEDBACK_SCHEMA_VERSION:
+    header = _header(lines[0], path)
+    version = header.get("version")
+    if type(version) is not int or version != FEEDBACK_SCHEMA_VERSION:
         raise ValueError(
             f"{path}: schema version {header.get('version')!r} is not supported "
             f"(expected {FEEDBACK_SCHEMA_VERSION})"
@@ -173,10 +285,7 @@ def load_feedback(path: str | os.PathLike, mdp: TabularMDP | None = None) -> lis
         if not line.strip():
             continue
         where = f"{path}: line {number}"
-        try:
-            record = json.loads(line)
-        except json.JSONDecodeError as error:
-            raise ValueError(f"{where}: not JSON ({error})") from None
+        record = _parse(line, where)
         try:
             items.append(_build(record, mdp, where))
         except KeyError as error:
