@@ -4,7 +4,7 @@ import pytest
 import rewardlearn as rl
 from rewardlearn.feedback import Comparison, Demonstration
 from rewardlearn.humans import BoltzmannTeacher, PerfectTeacher
-from rewardlearn.inference import gaussian, posterior, unit_sphere
+from rewardlearn.inference import GaussianPrior, SpherePrior, gaussian, mh, posterior, unit_sphere
 
 
 def planted_comparisons(seed, model, n=200, d=4):
@@ -139,3 +139,145 @@ def test_a_wide_gaussian_prior_is_explored_in_its_own_units():
     flat = Comparison(np.array([[[0.0, 0.0, 0.0], [1e-6, 0.0, 0.0]]]), [0])
     belief = posterior(flat, gaussian(3, 1000.0), n_samples=8000, burn_in=1000, rng=1)
     np.testing.assert_allclose(belief.samples.std(axis=0), 1000.0, rtol=0.2)
+
+
+# argument checks: every bad argument is a TypeError or ValueError that names it
+
+
+@pytest.fixture(scope="module")
+def small_answers():
+    rng = np.random.default_rng(0)
+    return BoltzmannTeacher([0.6, 0.8, 0.0], rng=1).answer(Comparison(rng.normal(size=(20, 2, 3))))
+
+
+@pytest.fixture(scope="module")
+def small_belief(small_answers):
+    return posterior(small_answers, n_samples=40, burn_in=5, infer_beta=True, rng=0)
+
+
+@pytest.mark.parametrize(
+    ("setting", "error", "name"),
+    [
+        ({"target_acceptance": -5}, ValueError, "target_acceptance"),
+        ({"target_acceptance": 1.0}, ValueError, "target_acceptance"),
+        ({"target_acceptance": np.nan}, ValueError, "target_acceptance"),
+        ({"target_acceptance": "0.3"}, TypeError, "target_acceptance"),
+        ({"burn_in": "10"}, TypeError, "burn_in"),
+        ({"burn_in": 1.5}, TypeError, "burn_in"),
+        ({"burn_in": -1}, ValueError, "burn_in"),
+        ({"burn_in": True}, TypeError, "burn_in"),
+        ({"step_size": -0.1}, ValueError, "step_size"),
+        ({"step_size": 0}, ValueError, "step_size"),
+        ({"step_size": np.inf}, ValueError, "step_size"),
+        ({"step_size": "0.3"}, TypeError, "step_size"),
+        ({"n_samples": 0}, ValueError, "n_samples"),
+        ({"n_samples": 10.0}, ValueError, "n_samples"),
+        ({"n_chains": "4"}, ValueError, "n_chains"),
+        ({"n_chains": -2}, ValueError, "n_chains"),
+        ({"thin": 0}, ValueError, "thin"),
+        ({"thin": 2.5}, ValueError, "thin"),
+        ({"infer_beta": "no"}, TypeError, "infer_beta"),
+        ({"infer_beta": 1}, TypeError, "infer_beta"),
+        ({"log_beta_prior": (0.0,)}, ValueError, "log_beta_prior"),
+        ({"log_beta_prior": 1.0}, ValueError, "log_beta_prior"),
+        ({"log_beta_prior": (0.0, 0.0)}, ValueError, "log_beta_prior"),
+        ({"log_beta_prior": (0.0, -1.0)}, ValueError, "log_beta_prior"),
+        ({"log_beta_prior": (np.nan, 1.0)}, ValueError, "log_beta_prior"),
+        ({"log_beta_prior": (0.0, np.inf)}, ValueError, "log_beta_prior"),
+        ({"log_beta_prior": ("0", 1.0)}, TypeError, "log_beta_prior"),
+        ({"log_beta_prior": (1e3, 1.0)}, ValueError, "log_beta_prior"),
+        ({"rng": "seed"}, TypeError, "rng"),
+    ],
+)
+def test_posterior_settings_are_checked(small_answers, setting, error, name):
+    with pytest.raises(error, match=name):
+        posterior(small_answers, infer_beta=setting.pop("infer_beta", True), **setting)
+
+
+@pytest.mark.parametrize("prior", ["sphere", np.zeros(3), 3, SpherePrior, object()])
+def test_something_that_is_not_a_prior_is_a_type_error(small_answers, prior):
+    with pytest.raises(TypeError, match="prior"):
+        posterior(small_answers, prior)
+
+
+@pytest.mark.parametrize("feedback", ["small_answers", 3, np.zeros((2, 2, 3)), [None], {"a": 1}])
+def test_something_that_is_not_feedback_is_a_type_error(small_answers, feedback):
+    with pytest.raises(TypeError, match="feedback"):
+        posterior(feedback)
+    with pytest.raises(TypeError, match="feedback"):
+        posterior([small_answers, feedback] if not isinstance(feedback, list) else feedback)
+
+
+def test_zero_burn_in_and_generators_are_allowed(small_answers):
+    belief = posterior((item for item in [small_answers]), burn_in=0, n_samples=8, rng=0)
+    assert belief.samples.shape == (8, 3) and np.all(np.isfinite(belief.samples))
+    numpy_scalars = posterior(
+        small_answers, step_size=np.float32(0.25), burn_in=np.int64(3), n_samples=4
+    )
+    assert numpy_scalars.settings["burn_in"] == 3 and numpy_scalars.settings["step_size"] == 0.25
+
+
+def test_belief_methods_check_their_arguments(small_belief, small_answers):
+    for level in (0.0, 1.0, -0.5, 2.0, np.nan):
+        with pytest.raises(ValueError, match="level"):
+            small_belief.interval(level)
+    with pytest.raises(TypeError, match="level"):
+        small_belief.interval("0.9")
+    low, high = small_belief.interval(0.5)
+    assert np.all(low <= high) and low.shape == (3,)
+    for burn_in, error in ((-5, ValueError), (1.5, TypeError), ("10", TypeError)):
+        with pytest.raises(error, match="burn_in"):
+            small_belief.update(small_answers, burn_in=burn_in)
+    for more in ("small_answers", 3, [small_answers, None]):
+        with pytest.raises(TypeError, match="more_feedback"):
+            small_belief.update(more)
+    with pytest.raises(ValueError, match="more_feedback"):
+        small_belief.update(Comparison(np.zeros((1, 2, 4)), [0]))
+    with pytest.raises(TypeError, match="rng"):
+        small_belief.update(small_answers, rng="seed")
+    assert small_belief.update([], burn_in=0, rng=0).betas.shape == (40, 1)
+    assert small_belief.update(small_answers, burn_in=0, rng=0).betas.shape == (40, 2)
+
+
+@pytest.mark.parametrize(
+    ("make", "error", "name"),
+    [
+        (lambda: gaussian(3, 0), ValueError, "scale"),
+        (lambda: gaussian(3, -1.0), ValueError, "scale"),
+        (lambda: gaussian(3, np.inf), ValueError, "scale"),
+        (lambda: gaussian(3, np.nan), ValueError, "scale"),
+        (lambda: gaussian(3, "1"), TypeError, "scale"),
+        (lambda: GaussianPrior(3, 0.0), ValueError, "scale"),
+        (lambda: gaussian(0), ValueError, "d"),
+        (lambda: gaussian(2.0), ValueError, "d"),
+        (lambda: unit_sphere(0), ValueError, "d"),
+        (lambda: unit_sphere("3"), ValueError, "d"),
+        (lambda: SpherePrior(-1), ValueError, "d"),
+        (lambda: unit_sphere(3).sample(np.random.default_rng(0), 0), ValueError, "n"),
+        (lambda: gaussian(3).sample("rng", 2), TypeError, "rng"),
+    ],
+)
+def test_priors_check_their_arguments(make, error, name):
+    with pytest.raises(error, match=name):
+        make()
+
+
+def test_the_sampler_checks_its_arguments():
+    state = mh.init(np.zeros((2, 1)), lambda X, aux: (np.zeros(len(X)), aux))
+    info = mh.MHInfo(np.ones(2, bool), np.ones(2))
+    for target in (-5, 0.0, 1.0, np.nan):
+        with pytest.raises(ValueError, match="target"):
+            mh.adapt_step_size(state, info, 0, target=target)
+    with pytest.raises(TypeError, match="target"):
+        mh.adapt_step_size(state, info, 0, target="0.3")
+    with pytest.raises(ValueError, match="iteration"):
+        mh.adapt_step_size(state, info, -1)
+    with pytest.raises(TypeError, match="iteration"):
+        mh.adapt_step_size(state, info, 1.5)
+    for step_size, error in ((-1.0, ValueError), (np.inf, ValueError), ("0.1", TypeError)):
+        with pytest.raises(error, match="step_size"):
+            mh.init(np.zeros((2, 1)), lambda X, aux: (np.zeros(len(X)), aux), step_size=step_size)
+    with pytest.raises(ValueError, match="position"):
+        mh.init(np.full((2, 1), np.nan), lambda X, aux: (np.zeros(len(X)), aux))
+    with pytest.raises(TypeError, match="log_density"):
+        mh.init(np.zeros((2, 1)), "density")

@@ -6,11 +6,16 @@ unit sphere under a uniform prior, or in R^d under a Gaussian prior. The step si
 towards a target acceptance rate during burn-in only. ``belief.update(more)`` continues
 the chains from where they stopped, with the new feedback added, so a belief that grows
 one answer at a time needs only a short burn-in per answer.
+
+With ``infer_beta=True`` each feedback item is a source with its own rationality, moved by
+its own adapted step in a Metropolis-within-Gibbs sweep (:class:`mh.RationalityGibbs`).
+Every chain starts at its own prior draw, log-rationalities included, so chains that have
+not found the same mode disagree, and R-hat (:meth:`SampleBelief.diagnostics`) shows it.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -23,10 +28,37 @@ from rewardlearn.inference import mh
 __all__ = ["GaussianPrior", "SampleBelief", "SpherePrior", "gaussian", "posterior", "unit_sphere"]
 
 
-class SpherePrior(NamedTuple):
-    """Uniform prior on the unit sphere in R^d (the scale of a reward is not identifiable)."""
+def _feedback_items(feedback, name: str) -> list[Feedback]:
+    """A Feedback or an iterable of them, as a list; anything else is a TypeError."""
+    if isinstance(feedback, Feedback):
+        return [feedback]
+    if isinstance(feedback, (str, bytes, np.ndarray)) or not isinstance(feedback, Iterable):
+        raise TypeError(
+            f"{name}: expected a Feedback or a sequence of them, got {type(feedback).__name__}"
+        )
+    items = list(feedback)
+    for i, item in enumerate(items):
+        if not isinstance(item, Feedback):
+            raise TypeError(f"{name}: item {i} is a {type(item).__name__}, not a Feedback")
+    return items
 
+
+class _SphereFields(NamedTuple):
     d: int
+
+
+class SpherePrior(_SphereFields):
+    """Uniform prior on the unit sphere in R^d (the scale of a reward is not identifiable).
+
+    Args:
+        d: Dimension, a positive integer.
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, d: int):
+        """Check the dimension."""
+        return super().__new__(cls, check_positive_int(d, "d"))
 
     def log_density(self, W: np.ndarray) -> np.ndarray:
         """Constant on the sphere."""
@@ -34,7 +66,7 @@ class SpherePrior(NamedTuple):
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` uniform points on the sphere."""
-        points = rng.standard_normal((n, self.d))
+        points = as_rng(rng).standard_normal((check_positive_int(n, "n"), self.d))
         return points / np.linalg.norm(points, axis=1, keepdims=True)
 
     def proposal(self):
@@ -42,11 +74,25 @@ class SpherePrior(NamedTuple):
         return mh.sphere_proposal
 
 
-class GaussianPrior(NamedTuple):
-    """Isotropic Gaussian prior ``N(0, scale^2 I)`` on R^d."""
-
+class _GaussianFields(NamedTuple):
     d: int
     scale: float = 1.0
+
+
+class GaussianPrior(_GaussianFields):
+    """Isotropic Gaussian prior ``N(0, scale^2 I)`` on R^d.
+
+    Args:
+        d: Dimension, a positive integer.
+        scale: Standard deviation of each weight, positive and finite.
+    """
+
+    __slots__ = ()
+
+    def __new__(cls, d: int, scale: float = 1.0):
+        """Check the dimension and scale."""
+        scale = mh.check_real(scale, "scale", "prior scale", positive=True)
+        return super().__new__(cls, check_positive_int(d, "d"), scale)
 
     def log_density(self, W: np.ndarray) -> np.ndarray:
         """Up to a constant."""
@@ -54,7 +100,7 @@ class GaussianPrior(NamedTuple):
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` prior draws."""
-        return self.scale * rng.standard_normal((n, self.d))
+        return self.scale * as_rng(rng).standard_normal((check_positive_int(n, "n"), self.d))
 
     def proposal(self):
         """Gaussian random walk whose step is measured in units of the prior's scale."""
@@ -68,51 +114,43 @@ class GaussianPrior(NamedTuple):
 
 def unit_sphere(d: int) -> SpherePrior:
     """The uniform prior on the unit sphere of R^d."""
-    return SpherePrior(check_positive_int(d, "d"))
+    return SpherePrior(d)
 
 
 def gaussian(d: int, scale: float = 1.0) -> GaussianPrior:
-    """An isotropic Gaussian prior on R^d."""
-    if not scale > 0:
-        raise ValueError(f"scale: expected a positive prior scale, got {scale}")
-    return GaussianPrior(check_positive_int(d, "d"), float(scale))
+    """An isotropic Gaussian prior on R^d (``scale`` positive and finite)."""
+    return GaussianPrior(d, scale)
 
 
-def _log_posterior(feedback: Sequence[Feedback], prior, d: int, log_beta_prior):
-    """Log density of positions ``(n, d [+ K])``: weights, then each source's log beta.
-
-    Every likelihood depends on the rationality and the weights only through ``beta w``, so
-    a source with inferred rationality ``beta_k`` is scored at ``(beta_k / beta) w``.
-    """
-
-    def log_density(Z: np.ndarray, aux):
-        W = Z[:, :d]
-        total = prior.log_density(W)
-        if Z.shape[1] == d:
-            for item in feedback:
-                total = total + item.log_likelihood(W)
-            return total, aux
-        mean, scale = log_beta_prior
-        for k, item in enumerate(feedback):
-            log_beta = Z[:, d + k]
-            total = total - 0.5 * ((log_beta - mean) / scale) ** 2
-            total = total + item.log_likelihood(W * (np.exp(log_beta) / item.beta)[:, None])
-        return total, aux
-
-    return log_density
+def _check_prior(prior, d: int):
+    """The prior to use for ``d``-dimensional feedback (``None`` means the unit sphere)."""
+    if prior is None:
+        return unit_sphere(d)
+    methods = ("log_density", "sample", "proposal")
+    if (
+        isinstance(prior, type)
+        or not all(callable(getattr(prior, name, None)) for name in methods)
+        or isinstance(getattr(prior, "d", None), bool)
+        or not isinstance(getattr(prior, "d", None), (int, np.integer))
+    ):
+        raise TypeError(
+            "prior: expected unit_sphere(d), gaussian(d) or an object with d, log_density, "
+            f"sample and proposal, got {type(prior).__name__}"
+        )
+    if prior.d != d:
+        raise ValueError(f"prior: expected dimension {d} to match the feedback, got {prior.d}")
+    return prior
 
 
-def _joint_proposal(weights_proposal, d: int):
-    """The prior's move for the weights and a Gaussian step for any log-rationalities."""
-
-    def proposal(rng: np.random.Generator, position: np.ndarray, step_size: np.ndarray):
-        moved = weights_proposal(rng, position[:, :d], step_size)
-        if position.shape[1] == d:
-            return moved
-        extra = mh.gaussian_proposal(rng, position[:, d:], step_size)
-        return np.concatenate([moved, extra], axis=1)
-
-    return proposal
+def _log_beta_prior(value) -> tuple[float, float]:
+    try:
+        mean, sd = value
+    except (TypeError, ValueError):
+        raise ValueError(f"log_beta_prior: expected a pair (mean, sd), got {value!r}") from None
+    mean = mh.check_real(mean, "log_beta_prior", "a finite mean")
+    if abs(mean) > mh.LOG_BETA_BOUND:
+        raise ValueError(f"log_beta_prior: expected a mean within +-{mh.LOG_BETA_BOUND:g}")
+    return mean, mh.check_real(sd, "log_beta_prior", "sd", positive=True)
 
 
 @dataclass(frozen=True, eq=False)
@@ -125,10 +163,12 @@ class SampleBelief:
         betas: ``(n, K)`` samples of each feedback source's rationality when inferred
             (None when the betas are fixed).
         log_density: ``(n_chains, per_chain)`` unnormalised log posterior of each sample.
-        acceptance_rate: Fraction of proposals accepted after burn-in.
+        acceptance_rate: Fraction of weight proposals accepted after burn-in.
         feedback: The feedback the belief conditions on.
         prior: The prior.
         settings: Sampler settings, reused by :meth:`update`.
+        beta_chains: ``(n_chains, per_chain, K)`` the rationalities chain by chain (None
+            when fixed).
     """
 
     samples: np.ndarray
@@ -139,7 +179,8 @@ class SampleBelief:
     feedback: tuple
     prior: object
     settings: dict = field(repr=False)
-    _state: mh.MHState = field(repr=False)
+    _state: mh.GibbsState = field(repr=False)
+    beta_chains: np.ndarray | None = field(default=None, repr=False)
 
     def mean(self) -> np.ndarray:
         """Posterior mean of the weights ``(d,)``."""
@@ -150,12 +191,24 @@ class SampleBelief:
         index = np.unravel_index(np.argmax(self.log_density), self.log_density.shape)
         return self.chains[index]
 
+    def interval(self, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
+        """Equal-tailed credible interval of each weight: ``(low (d,), high (d,))``."""
+        level = mh.check_real(level, "level", "a probability in (0, 1)")
+        if not 0.0 < level < 1.0:
+            raise ValueError(f"level: expected a probability in (0, 1), got {level}")
+        tail = (1.0 - level) / 2.0
+        low, high = np.quantile(self.samples, [tail, 1.0 - tail], axis=0)
+        return low, high
+
     def diagnostics(self) -> dict[str, np.ndarray]:
-        """Split R-hat and bulk effective sample size of each weight, computed by arviz.
+        """Rank-normalised split R-hat and bulk effective sample size, computed by arviz.
+
+        The R-hat is that of Vehtari, Gelman, Simpson, Carpenter & Buerkner (2021).
 
         Returns:
-            ``{"rhat": (d,), "ess": (d,)}``; R-hat near 1 (below about 1.01) means the chains
-            agree.
+            ``{"rhat": (d,), "ess": (d,)}`` for the weights, and ``"beta_rhat"`` and
+            ``"beta_ess"`` ``(K,)`` for inferred rationalities; R-hat near 1 (below about
+            1.01) means the chains agree.
         """
         import warnings
 
@@ -167,27 +220,52 @@ class SampleBelief:
                 raise ImportError(
                     "diagnostics need arviz: pip install 'rewardlearn[bayes]'"
                 ) from error
-            dataset = arviz.convert_to_dataset({"w": self.chains})
-            return {
-                "rhat": np.asarray(arviz.rhat(dataset)["w"].values),
-                "ess": np.asarray(arviz.ess(dataset)["w"].values),
-            }
+            draws = {"w": self.chains}
+            if self.beta_chains is not None:
+                draws["beta"] = self.beta_chains
+            dataset = arviz.convert_to_dataset(draws)
+            rhat, ess = arviz.rhat(dataset), arviz.ess(dataset)
+        result = {"rhat": np.asarray(rhat["w"].values), "ess": np.asarray(ess["w"].values)}
+        if self.beta_chains is not None:
+            result["beta_rhat"] = np.asarray(rhat["beta"].values)
+            result["beta_ess"] = np.asarray(ess["beta"].values)
+        return result
 
     def update(self, more_feedback, *, burn_in: int | None = None, rng=None) -> SampleBelief:
-        """The belief after more feedback, continuing each chain from its last position."""
-        more = [more_feedback] if isinstance(more_feedback, Feedback) else list(more_feedback)
+        """The belief after more feedback, continuing each chain from its last position.
+
+        Args:
+            more_feedback: A Feedback or a sequence of them (each a new source when the
+                rationalities are inferred; new sources start from prior draws).
+            burn_in: Steps discarded first (default: a fifth of the original burn-in, at
+                least 1); 0 is allowed.
+            rng: Seed or ``numpy.random.Generator``.
+        """
+        more = _feedback_items(more_feedback, "more_feedback")
         if any(item.n_features != self.prior.d for item in more):
             raise ValueError(f"more_feedback: every item must have {self.prior.d} features")
         settings = dict(self.settings)
-        settings["burn_in"] = max(settings["burn_in"] // 5, 1) if burn_in is None else burn_in
-        start = self._state.position
-        if settings["infer_beta"]:  # new sources start at the prior's median rationality
-            fresh = np.full((len(start), len(more)), settings["log_beta_prior"][0])
-            start = np.concatenate([start, fresh], axis=1)
-        return _sample(
-            (*self.feedback, *more), self.prior, settings, as_rng(rng),
-            start=start, step_size=self._state.step_size,
-        )  # fmt: skip
+        if burn_in is None:
+            settings["burn_in"] = max(settings["burn_in"] // 5, 1)
+        else:
+            settings["burn_in"] = mh.check_count(burn_in, "burn_in")
+        generator = as_rng(rng)
+        chains = self._state
+        if settings["infer_beta"] and more:
+            n = len(chains.position)
+            fresh = _draw_log_betas(generator, settings["log_beta_prior"], n, len(more))
+            steps = np.full((n, len(more)), settings["step_size"] * settings["log_beta_prior"][1])
+            chains = chains._replace(
+                position=np.concatenate([chains.position, fresh], axis=1),
+                beta_step=np.concatenate([chains.beta_step, steps], axis=1),
+            )
+        return _sample((*self.feedback, *more), self.prior, settings, generator, chains)
+
+
+def _draw_log_betas(rng, log_beta_prior, n: int, k: int) -> np.ndarray:
+    mean, sd = log_beta_prior
+    draws = mean + sd * rng.standard_normal((n, k))
+    return np.clip(draws, -mh.LOG_BETA_BOUND, mh.LOG_BETA_BOUND)
 
 
 def posterior(
@@ -201,7 +279,7 @@ def posterior(
     step_size: float = 0.3,
     target_acceptance: float = 0.3,
     infer_beta: bool = False,
-    log_beta_prior: tuple[float, float] = (0.0, 1.0),
+    log_beta_prior: tuple[float, float] = (0.0, 2.0),
     rng=None,
 ) -> SampleBelief:
     """Sample the posterior over reward weights given any mix of feedback.
@@ -212,78 +290,93 @@ def posterior(
             :func:`gaussian`.
         n_samples: Samples kept, pooled over chains.
         n_chains: Chains run together as one batch.
-        burn_in: Steps per chain discarded first (the step size adapts during them).
+        burn_in: Steps per chain discarded first (the step sizes adapt during them); 0 is
+            allowed.
         thin: Keep every ``thin``-th step.
-        step_size: Initial proposal scale.
-        target_acceptance: Acceptance rate the step size adapts towards.
-        infer_beta: Sample each feedback item's rationality too (one source per item),
-            instead of taking the ``beta`` it carries as known.
-        log_beta_prior: ``(mean, sd)`` of the Gaussian prior on each log-rationality.
+        step_size: Initial proposal scale (of the log-rationalities too, in units of the
+            sd of their prior).
+        target_acceptance: Acceptance rate in (0, 1) the step sizes adapt towards.
+        infer_beta: Sample each feedback item's rationality too (one source per item: a
+            batch such as one ``Comparison`` of many rows has one rationality), instead of
+            taking the ``beta`` it carries as known.
+        log_beta_prior: ``(mean, sd)`` of the Gaussian prior on each log-rationality. The
+            default ``(0, 2)`` puts 95% of the mass on beta in [1/50, 50]: the scale of
+            beta is that of the features (``beta w . Phi`` with ``|w| = 1`` on the
+            sphere), which differs by orders of magnitude between per-step and
+            whole-trajectory features.
         rng: Seed or ``numpy.random.Generator``.
 
     Returns:
         A :class:`SampleBelief`.
+
+    Raises:
+        TypeError: If ``feedback`` holds something that is not a Feedback, ``prior`` is
+            not a prior, or a number is given as a string or bool.
+        ValueError: If a setting is out of range or the dimensions disagree.
     """
-    items = [feedback] if isinstance(feedback, Feedback) else list(feedback)
+    items = _feedback_items(feedback, "feedback")
     if not items:
         raise ValueError("feedback: expected at least one feedback item")
     dimensions = {item.n_features for item in items}
     if len(dimensions) != 1:
         raise ValueError(f"feedback: items disagree on the number of features {sorted(dimensions)}")
     d = dimensions.pop()
-    prior = unit_sphere(d) if prior is None else prior
-    if prior.d != d:
-        raise ValueError(f"prior: expected dimension {d} to match the feedback, got {prior.d}")
+    prior = _check_prior(prior, d)
+    if not isinstance(infer_beta, (bool, np.bool_)):
+        raise TypeError(f"infer_beta: expected True or False, got {infer_beta!r}")
     settings = {
         "n_samples": check_positive_int(n_samples, "n_samples"),
         "n_chains": check_positive_int(n_chains, "n_chains"),
-        "burn_in": int(burn_in),
+        "burn_in": mh.check_count(burn_in, "burn_in"),
         "thin": check_positive_int(thin, "thin"),
-        "target_acceptance": float(target_acceptance),
+        "step_size": mh.check_real(step_size, "step_size", "proposal scale", positive=True),
+        "target_acceptance": mh.check_target(target_acceptance, "target_acceptance"),
         "infer_beta": bool(infer_beta),
-        "log_beta_prior": (float(log_beta_prior[0]), float(log_beta_prior[1])),
+        "log_beta_prior": _log_beta_prior(log_beta_prior),
     }
-    if not settings["log_beta_prior"][1] > 0:
-        raise ValueError(f"log_beta_prior: expected a positive sd, got {log_beta_prior[1]}")
-    if settings["burn_in"] < 0:
-        raise ValueError(f"burn_in: expected a non-negative integer, got {burn_in}")
     generator = as_rng(rng)
-    start = prior.sample(generator, settings["n_chains"])
-    if infer_beta:
-        log_betas = np.full((settings["n_chains"], len(items)), settings["log_beta_prior"][0])
-        start = np.concatenate([start, log_betas], axis=1)
-    steps = np.full(settings["n_chains"], float(step_size))
-    return _sample(tuple(items), prior, settings, generator, start=start, step_size=steps)
+    n = settings["n_chains"]
+    start = prior.sample(generator, n)
+    steps = np.full(n, settings["step_size"])
+    chains = mh.GibbsState(start, steps)
+    if settings["infer_beta"]:
+        log_betas = _draw_log_betas(generator, settings["log_beta_prior"], n, len(items))
+        beta_step = settings["step_size"] * settings["log_beta_prior"][1]
+        position = np.concatenate([start, log_betas], axis=1)
+        chains = mh.GibbsState(position, steps, np.full(log_betas.shape, beta_step),
+                               np.full(n, beta_step))  # fmt: skip
+    return _sample(tuple(items), prior, settings, generator, chains)
 
 
-def _sample(feedback, prior, settings, rng, *, start, step_size) -> SampleBelief:
-    d = prior.d
-    log_density = _log_posterior(feedback, prior, d, settings["log_beta_prior"])
-    propose = _joint_proposal(prior.proposal(), d)
-    state = mh.init(start, log_density)._replace(step_size=np.asarray(step_size, dtype=float))
+def _sample(feedback, prior, settings, rng, chains: mh.GibbsState) -> SampleBelief:
+    inferred = settings["infer_beta"]
+    sampler = mh.RationalityGibbs(
+        feedback, prior, chains, target=settings["target_acceptance"],
+        log_beta_prior=settings["log_beta_prior"] if inferred else None,
+        ridge=isinstance(prior, GaussianPrior),
+    )  # fmt: skip
     for iteration in range(settings["burn_in"]):
-        state, info = mh.step(rng, state, log_density, propose)
-        state = mh.adapt_step_size(state, info, iteration, target=settings["target_acceptance"])
-    n_chains, width = state.position.shape
+        sampler.sweep(rng, iteration)
+    n_chains, width = chains.position.shape
     per_chain = -(-settings["n_samples"] // n_chains)
-    chains = np.empty((n_chains, per_chain, width))
+    draws = np.empty((n_chains, per_chain, width))
     densities = np.empty((n_chains, per_chain))
     accepted = 0
     for kept in range(per_chain):
         for _ in range(settings["thin"]):
-            state, info = mh.step(rng, state, log_density, propose)
-            accepted += int(info.accepted.sum())
-        chains[:, kept] = state.position
-        densities[:, kept] = state.log_density
-    pooled = chains.reshape(-1, width)[: settings["n_samples"]]
+            accepted += int(sampler.sweep(rng).sum())
+        draws[:, kept] = sampler.state().position
+        densities[:, kept] = sampler.log_density()
+    pooled, d = draws.reshape(-1, width)[: settings["n_samples"]], prior.d
     return SampleBelief(
         samples=pooled[:, :d],
-        chains=chains[..., :d],
-        betas=np.exp(pooled[:, d:]) if settings["infer_beta"] else None,
+        chains=draws[..., :d],
+        betas=np.exp(pooled[:, d:]) if inferred else None,
         log_density=densities,
         acceptance_rate=accepted / (per_chain * settings["thin"] * n_chains),
         feedback=tuple(feedback),
         prior=prior,
         settings=settings,
-        _state=state,
+        _state=sampler.state(),
+        beta_chains=np.exp(draws[..., d:]) if inferred else None,
     )
