@@ -1,0 +1,5 @@
+"""Fuzz tests of rl.humans: every input gives a valid result or a named error."""
+
+from fuzz_tests import make_tests
+
+globals().update(make_tests("humans"))
