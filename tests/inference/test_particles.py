@@ -1,5 +1,7 @@
 import numpy as np
+import pytest
 
+import rewardlearn as rl
 from rewardlearn.feedback import Comparison, Critique, Demonstration, WeakComparison
 from rewardlearn.humans import BoltzmannTeacher
 from rewardlearn.inference import particle_belief, pool_feedback, posterior, systematic_resample
@@ -74,3 +76,29 @@ def test_pooling_keeps_the_likelihood():
         sum(item.log_likelihood(W) for item in items),
         rtol=1e-10,
     )
+
+
+@pytest.mark.parametrize(
+    ("call", "name"),
+    [(lambda: rl.inference.particle_belief(3, moves=1.5), "moves"),
+     (lambda: rl.inference.particle_belief(3, moves=-1), "moves"),
+     (lambda: rl.inference.particle_belief(3, step_size=np.inf), "step_size"),
+     (lambda: rl.inference.particle_belief(3, step_size="0.3"), "step_size"),
+     (lambda: rl.inference.particle_belief(3, n_particles=10.0), "n_particles"),
+     (lambda: rl.inference.particle_belief(prior="x"), "prior"),
+     (lambda: rl.inference.particle_belief(4, prior=rl.inference.unit_sphere(3)), "prior"),
+     (lambda: rl.inference.particle_belief(3, rng=0).update("x"), "more_feedback"),
+     (lambda: rl.inference.particle_belief(3, rng=0).update([None]), "more_feedback"),
+     (lambda: rl.inference.particle_belief(3, rng=0).interval("0.9"), "level"),
+     (lambda: rl.inference.particle_belief(3, rng=0).interval(1.0), "level"),
+     (lambda: rl.inference.ParticleBelief(np.zeros((0, 3)), (), None), "samples"),
+     (lambda: rl.inference.pool_feedback("abc"), "feedback"),
+     (lambda: rl.inference.systematic_resample(np.random.default_rng(0), []), "log_weights"),
+     (lambda: rl.inference.systematic_resample(np.random.default_rng(0), [np.nan]),
+      "log_weights"),
+     (lambda: rl.inference.systematic_resample(np.random.default_rng(0), [-np.inf] * 3),
+      "log_weights")],
+)  # fmt: skip
+def test_particle_belief_arguments_are_checked(call, name):
+    with pytest.raises((ValueError, TypeError), match=name):
+        call()

@@ -21,13 +21,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import as_float_array, as_rng, check_positive_int
 from rewardlearn.feedback.base import Feedback
 from rewardlearn.feedback.choices import Choice, Ranking
 from rewardlearn.feedback.demonstrations import Demonstration
 from rewardlearn.feedback.grounded import Critique
 from rewardlearn.inference import mh
-from rewardlearn.inference.belief import unit_sphere
+from rewardlearn.inference.belief import _check_prior, _feedback_items, unit_sphere
 
 __all__ = ["ParticleBelief", "particle_belief", "pool_feedback", "systematic_resample"]
 
@@ -37,7 +37,20 @@ def systematic_resample(rng: np.random.Generator, log_weights: np.ndarray) -> np
 
     One uniform offset and n evenly spaced points through the weights' cumulative sum: the
     lowest-variance of the standard schemes (Kitagawa 1996).
+
+    Raises:
+        ValueError: If ``log_weights`` is empty, holds NaN or +inf, or is -inf throughout.
     """
+    rng = as_rng(rng)
+    log_weights = np.asarray(log_weights)
+    if log_weights.dtype.kind not in "iuf" or log_weights.ndim != 1 or len(log_weights) == 0:
+        raise ValueError(
+            f"log_weights: expected a non-empty 1-D array of numbers, got {log_weights!r}"
+        )
+    if np.isnan(log_weights).any() or np.isposinf(log_weights).any():
+        raise ValueError("log_weights: entries must be finite or -inf (weight 0)")
+    if not np.isfinite(log_weights).any():
+        raise ValueError("log_weights: every weight is zero")
     weights = np.exp(log_weights - np.max(log_weights))
     cumulative = np.cumsum(weights)
     cumulative /= cumulative[-1]
@@ -65,6 +78,7 @@ def pool_feedback(feedback: Sequence[Feedback]) -> list[Feedback]:
     pass then serves them all); everything else is kept as it is. The summed
     log-likelihood is unchanged.
     """
+    feedback = _feedback_items(feedback, "feedback")
     groups: dict = {}
     kept: list[Feedback] = []
     for item in feedback:
@@ -130,6 +144,17 @@ class ParticleBelief:
     step_size: float = 0.3
     acceptance_rate: float = float("nan")
 
+    def __post_init__(self) -> None:
+        samples = as_float_array(self.samples, "samples", ndim=2)
+        if len(samples) == 0 or samples.shape[1] == 0:
+            raise ValueError(f"samples: expected (n >= 1, d >= 1) particles, got {samples.shape}")
+        object.__setattr__(self, "samples", samples)
+        object.__setattr__(self, "feedback", tuple(_feedback_items(self.feedback, "feedback")))
+        object.__setattr__(self, "prior", _check_prior(self.prior, samples.shape[1]))
+        object.__setattr__(self, "moves", mh.check_count(self.moves, "moves"))
+        step = mh.check_real(self.step_size, "step_size", "proposal scale", positive=True)
+        object.__setattr__(self, "step_size", step)
+
     @property
     def n_features(self) -> int:
         """Feature dimension d."""
@@ -141,6 +166,7 @@ class ParticleBelief:
 
     def interval(self, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
         """Equal-tailed credible interval of each weight: ``(low (d,), high (d,))``."""
+        level = mh.check_real(level, "level", "probability in (0, 1)")
         if not 0.0 < level < 1.0:
             raise ValueError(f"level: expected a probability in (0, 1), got {level}")
         tail = (1.0 - level) / 2.0
@@ -154,7 +180,7 @@ class ParticleBelief:
             more_feedback: New answered feedback.
             rng: Seed or generator; the same one gives the same belief.
         """
-        more = [more_feedback] if isinstance(more_feedback, Feedback) else list(more_feedback)
+        more = _feedback_items(more_feedback, "more_feedback")
         if not more:
             return self
         if any(item.n_features != self.n_features for item in more):
@@ -206,10 +232,11 @@ def particle_belief(
         if d is None:
             raise ValueError("d: give the feature dimension or a prior")
         prior = unit_sphere(d)
-    if not step_size > 0:
-        raise ValueError(f"step_size: expected a positive proposal scale, got {step_size}")
-    moves = int(moves)
-    if moves < 0:
-        raise ValueError(f"moves: expected a non-negative integer, got {moves}")
+    else:
+        if d is not None:
+            check_positive_int(d, "d")
+        prior = _check_prior(prior, getattr(prior, "d", None) if d is None else d)
+    step_size = mh.check_real(step_size, "step_size", "proposal scale", positive=True)
+    moves = mh.check_count(moves, "moves")
     samples = prior.sample(as_rng(rng), check_positive_int(n_particles, "n_particles"))
-    return ParticleBelief(samples, (), prior, moves=moves, step_size=float(step_size))
+    return ParticleBelief(samples, (), prior, moves=moves, step_size=step_size)
