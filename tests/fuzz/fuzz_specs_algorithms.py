@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 from strategies import (
+    ITER,
+    ITER0,
     OMIT,
     Arg,
     Opaque,
@@ -64,7 +66,8 @@ estimator("BehavioralCloning", [Arg("smoothing", OMIT, NONNEG)])
 estimator("DAgger", [
     Arg("expert", lambda w: w.policy, lambda w, v: st.one_of(
         policy_kind(v), bad([None, Opaque(), "expert", np.ones((w.S + 1, w.A)) / w.A]))),
-    Arg("n_iter", 2, POS), Arg("n_rollouts", 2, POS), Arg("horizon", 4, int_kind(1, nullable=True)),
+    Arg("n_iter", 2, ITER), Arg("n_rollouts", 2, ITER),
+    Arg("horizon", 4, int_kind(1, nullable=True)),
     Arg("beta", OMIT, float_kind(0.0, 1.0)), Arg("smoothing", OMIT, NONNEG), SEED,
 ], demos=Arg("demonstrations", lambda w: w.demos, _dagger_demos,
              aliases=("trajectories",)))  # fmt: skip
@@ -76,23 +79,23 @@ estimator("LPIRL", [
 
 estimator("Apprenticeship", [
     Arg("method", OMIT, choice_kind(["projection", "max_margin"])),
-    Arg("epsilon", OMIT, POS_FLOAT), Arg("max_iter", 5, POS), SEED,
+    Arg("epsilon", OMIT, POS_FLOAT), Arg("max_iter", 5, ITER), SEED,
 ])  # fmt: skip
 
 estimator("MaxMarginPlanning", [
-    Arg("C", OMIT, NONNEG), Arg("lr", OMIT, POS_FLOAT), Arg("max_iter", 5, POS),
+    Arg("C", OMIT, NONNEG), Arg("lr", OMIT, POS_FLOAT), Arg("max_iter", 5, ITER),
     Arg("loss_scale", OMIT, NONNEG),
 ])  # fmt: skip
 
 estimator("MaxEntIRL", [
     Arg("horizon", OMIT, int_kind(1, nullable=True)), Arg("reward", OMIT, REWARD_KIND),
     Arg("l2", OMIT, NONNEG), Arg("optimiser", OMIT, choice_kind(["lbfgs", "adam"])),
-    Arg("lr", OMIT, POS_FLOAT), Arg("max_iter", 5, POS), Arg("tol", OMIT, POS_FLOAT),
+    Arg("lr", OMIT, POS_FLOAT), Arg("max_iter", 5, ITER), Arg("tol", OMIT, POS_FLOAT),
 ])  # fmt: skip
 
 estimator("BayesianIRL", [
-    Arg("beta", OMIT, POS_FLOAT), Arg("n_samples", 10, POS), Arg("burn_in", 5, int_kind(0)),
-    Arg("thin", OMIT, POS), Arg("n_chains", 2, POS),
+    Arg("beta", OMIT, POS_FLOAT), Arg("n_samples", 10, POS), Arg("burn_in", 5, ITER0),
+    Arg("thin", OMIT, ITER), Arg("n_chains", 2, POS),
     Arg("proposal", OMIT, choice_kind(["sphere", "policy_walk"])),
     Arg("step_size", OMIT, POS_FLOAT), Arg("target_acceptance", OMIT, UNIT),
     Arg("bound", OMIT, POS_FLOAT), Arg("reward", OMIT, REWARD_KIND), Arg("tol", OMIT, POS_FLOAT),
@@ -103,7 +106,7 @@ estimator("DeepMaxEntIRL", [
     Arg("hidden", (4,), bad([(0,), (-1,), (2.5,), ("4",), "4", (True,), None, 4, Opaque()],
                             [(), [4]])),
     Arg("horizon", OMIT, int_kind(1, nullable=True)), Arg("lr", OMIT, POS_FLOAT),
-    Arg("max_iter", 3, POS), Arg("weight_decay", OMIT, NONNEG), SEED,
+    Arg("max_iter", 3, ITER), Arg("weight_decay", OMIT, NONNEG), SEED,
 ], examples=20)  # fmt: skip
 
 spec("algorithms", "maxent_log_likelihood", [

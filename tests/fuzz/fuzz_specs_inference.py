@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 from strategies import (
+    ITER,
+    ITER0,
+    ITER0_OPT,
     OMIT,
     Arg,
     Opaque,
@@ -54,8 +57,8 @@ spec("inference", "gaussian", [
 spec("inference", "posterior", [
     Arg("feedback", lambda w: w.feedback, _feedback),
     Arg("prior", lambda w: rl.inference.unit_sphere(w.d), _prior),
-    Arg("n_samples", 20, POS), Arg("n_chains", 2, POS), Arg("burn_in", 10, int_kind(0)),
-    Arg("thin", OMIT, POS), Arg("step_size", OMIT, POS_FLOAT),
+    Arg("n_samples", 20, POS), Arg("n_chains", 2, POS), Arg("burn_in", 10, ITER0),
+    Arg("thin", OMIT, ITER), Arg("step_size", OMIT, POS_FLOAT),
     Arg("target_acceptance", OMIT, UNIT), Arg("infer_beta", OMIT, bool_kind()),
     Arg("log_beta_prior", OMIT, bad([(0.0, -1.0), (np.nan, 1.0), (0.0, 0.0), "x", (1.0,), None,
                                      (0.0, np.inf), Opaque(), ("0", "1")], [(0.0, 2.0)])),
@@ -64,13 +67,13 @@ spec("inference", "posterior", [
 
 spec("inference", "particle_belief", [
     Arg("d", 3, int_kind(1, nullable=True)), Arg("prior", OMIT, _prior),
-    Arg("n_particles", 20, POS), Arg("moves", 2, int_kind(0)),
+    Arg("n_particles", 20, POS), Arg("moves", 2, ITER0),
     Arg("step_size", OMIT, POS_FLOAT), RNG,
 ], _inference("particle_belief"), examples=40)  # fmt: skip
 
 spec("inference", "SampleBelief.update", [
     Arg("more_feedback", lambda w: w.comparison, _feedback),
-    Arg("burn_in", OMIT, int_kind(0, nullable=True)), RNG,
+    Arg("burn_in", OMIT, ITER0_OPT), RNG,
 ], lambda **kw: __import__("fuzz_world").world().belief.update(**kw), examples=30)  # fmt: skip
 
 spec("inference", "ParticleBelief.update", [
@@ -89,7 +92,7 @@ spec("inference", "map_estimate", [
 ], _inference("map_estimate"), examples=30)  # fmt: skip
 
 spec("inference", "systematic_resample", [
-    Arg("rng", lambda w: np.random.default_rng(0), bad([None, 0, "1", Opaque(), 1.5], [])),
+    Arg("rng", lambda w: np.random.default_rng(0), bad(["1", Opaque(), 1.5, True], [None, 0])),
     Arg("log_weights", lambda w: np.log(np.linspace(0.1, 1, 6)), lambda w, v: st.one_of(
         array_kind(v), bad([np.full(6, -np.inf)]))),
 ], _inference("systematic_resample"), examples=30)  # fmt: skip
@@ -159,7 +162,7 @@ spec("active", "ActiveLearner", [
 spec("active", "select_batch", [
     CANDIDATES, BELIEF, Arg("size", 2, int_kind(1, high=6)), ACQUISITION,
     Arg("method", OMIT, choice_kind(list(rl.active.BATCH_METHODS))),
-    Arg("pool_factor", OMIT, POS), Arg("rng", 0, rng_kind()),
+    Arg("pool_factor", OMIT, ITER), Arg("rng", 0, rng_kind()),
 ], _active("select_batch"), examples=40)  # fmt: skip
 
 spec("active", "active_var", [

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import strategies as st
 from strategies import (
+    ITER_OPT,
     OMIT,
     Arg,
     Opaque,
@@ -58,14 +59,14 @@ def _planner(name):
 
 
 spec("planning", "value_iteration", [
-    MDP, REWARD, Arg("tol", OMIT, POS_FLOAT), Arg("max_iter", OMIT, OPT_POS),
+    MDP, REWARD, Arg("tol", OMIT, POS_FLOAT), Arg("max_iter", OMIT, ITER_OPT),
     Arg("V0", OMIT, lambda w, v: array_kind(np.zeros(w.S), nullable=True)), HORIZON,
     Arg("tie_tol", OMIT, OPT_NONNEG), Arg("extrapolate", OMIT, bool_kind()),
 ], _planner("value_iteration"), examples=50)  # fmt: skip
 
 spec("planning", "soft_value_iteration", [
     MDP, REWARD, Arg("beta", OMIT, POS_FLOAT), HORIZON, Arg("tol", OMIT, POS_FLOAT),
-    Arg("max_iter", OMIT, OPT_POS),
+    Arg("max_iter", OMIT, ITER_OPT),
     Arg("V0", OMIT, lambda w, v: array_kind(np.zeros(w.S), nullable=True)),
     Arg("extrapolate", OMIT, bool_kind()),
 ], _planner("soft_value_iteration"), examples=50)  # fmt: skip

@@ -47,15 +47,18 @@ def bad(invalid=(), edge=(), names=()) -> st.SearchStrategy:
     return st.one_of(pools)
 
 
-def int_kind(low=1, *, nullable=False, high=None) -> st.SearchStrategy:
-    """An integer argument ``>= low`` (and ``<= high``), optionally None."""
+def int_kind(low=1, *, nullable=False, high=None, huge=True) -> st.SearchStrategy:
+    """An integer argument ``>= low`` (and ``<= high``), optionally None.
+
+    ``huge=False`` for iteration counts, where a huge value is valid and merely slow.
+    """
     invalid = [low - 1, low - 2, -(2**40), low + 0.5, 2.5, np.float64(low + 1.5), True, False]
     invalid += [*NON_FINITE, *NON_NUMBERS, np.array([low + 1])]
     if high is not None:
         invalid += [high + 1, high + 10]
     if not nullable:
         invalid.append(None)
-    edge = [float(low + 1), np.int64(low + 1), *HUGE_INTS]
+    edge = [float(low + 1), np.int64(low + 1), *(HUGE_INTS if huge else ())]
     return bad(invalid, edge)
 
 
@@ -300,3 +303,10 @@ def layer_specs(layer: str) -> tuple[Spec, ...]:
     import fuzz_specs  # noqa: F401  (registers the specs)
 
     return tuple(s for s in SPECS.values() if s.layer == layer)
+
+
+ITER = int_kind(1, huge=False)
+ITER0 = int_kind(0, huge=False)
+ITER_OPT = int_kind(1, nullable=True, huge=False)
+ITER0_OPT = int_kind(0, nullable=True, huge=False)
+"""Iteration counts: a huge one is valid (and slow), so none is drawn."""
