@@ -1,0 +1,7 @@
+"""``python -m rewardlearn.cli``."""
+
+import sys
+
+from rewardlearn.cli import main
+
+sys.exit(main())
