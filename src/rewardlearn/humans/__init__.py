@@ -4,7 +4,9 @@ from rewardlearn.humans.bpref import BPrefAnswers, BPrefTeacher
 from rewardlearn.humans.interactive import DEFAULT_SETTINGS, InvalidAnswerError, SessionManager
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
+    OutOfOrderAnswerError,
     SessionStore,
+    StoreError,
     UnknownQueryError,
     UnknownSessionError,
 )
@@ -17,9 +19,11 @@ __all__ = [
     "BPrefTeacher",
     "BoltzmannTeacher",
     "InvalidAnswerError",
+    "OutOfOrderAnswerError",
     "PerfectTeacher",
     "SessionManager",
     "SessionStore",
+    "StoreError",
     "UnknownQueryError",
     "UnknownSessionError",
 ]
