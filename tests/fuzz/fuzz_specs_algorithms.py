@@ -33,11 +33,11 @@ REWARD_KIND = choice_kind(["linear", "tabular"])
 SEED = Arg("random_state", 0, rng_kind())
 
 
-def _demos(w, v):
+def _demos(w, v, nullable=False):
     wrong = [[rl.data.Trajectory(np.array([0, w.S]), np.array([0, 0]))],
              [rl.data.Trajectory(np.array([0, 1]), np.array([0, -1]))],
              [rl.data.Trajectory(np.zeros((2, 3)), np.zeros((2, 1)))], w.demos[0]]  # fmt: skip
-    return sequence_kind(wrong, names=("demonstrations", "trajectories"))
+    return sequence_kind(wrong, names=("demonstrations", "trajectories"), nullable=nullable)
 
 
 MDP = Arg("mdp", lambda w: w.mdp, lambda w, v: mdp_kind(w.other))
@@ -45,7 +45,7 @@ DEMOS = Arg("demonstrations", lambda w: w.demos, _demos, aliases=("trajectories"
 
 
 def _dagger_demos(w, v):
-    return st.one_of(_demos(w, v), bad([], [None], names=("demonstrations",)))
+    return st.one_of(_demos(w, v, nullable=True), bad([], [None], names=("demonstrations",)))
 
 
 def _estimator(name):

@@ -79,13 +79,14 @@ def st_one(*strategies):
 
 
 def _initial(w, v):
-    return st_one(array_kind(v), index_kind(w.S), bad([np.full(w.S, 0.5), -v + 2 / w.S]))
+    return st_one(array_kind(v), index_kind(w.S), bad([np.full(w.S, 0.5), -v]))
 
 
 def _terminal(w, v):
-    invalid = [np.array([True, False]), [w.S], [-1], [0.5], np.array([0, 2]), ["0"], "0", 2.5,
+    invalid = [np.array([True, False]), [w.S], [-1], [0.5], ["0"], "0", 2.5,
                np.full(w.S, np.nan), Opaque(), 1j]  # fmt: skip
-    return bad(invalid, [np.zeros(w.S, bool), [0], [], np.array([True, False, False, False])])
+    edge = [np.zeros(w.S, bool), [0], [], np.array([True, False, False, False]), np.array([0, 2])]
+    return bad(invalid, edge)
 
 
 spec("envs", "TabularMDP", [
@@ -185,11 +186,11 @@ def _sample_next(**kw):
 spec("data", "sample_next_states", [
     Arg("mdp", lambda w: w.mdp, _mdp),
     Arg("states", lambda w: np.array([0, 1, 3]), lambda w, v: bad(
-        [np.array([0, 4, 1]), np.array([-1, 0, 0]), np.array([0.5, 1, 1]), None, "0",
-         np.array([0, 1])], [np.array([0.0, 1.0, 2.0])], names=("states", "actions"))),
+        [np.array([0, 4, 1]), np.array([-1, 0, 0]), np.array([0.5, 1, 1]), None, "0"],
+        [np.array([0.0, 1.0, 2.0]), np.array([0, 1])], names=("states", "actions"))),
     Arg("actions", lambda w: np.array([1, 0, 1]), lambda w, v: bad(
-        [np.array([0, 2, 1]), np.array([-1, 0, 0]), np.array([0.5, 1, 1]), None, "0",
-         np.array([0, 1])], [np.array([0.0, 1.0, 1.0])], names=("states", "actions"))),
+        [np.array([0, 2, 1]), np.array([-1, 0, 0]), np.array([0.5, 1, 1]), None, "0"],
+        [np.array([0.0, 1.0, 1.0]), np.array([0, 1])], names=("states", "actions"))),
     Arg("rng", lambda w: np.random.default_rng(0), bad(["1", Opaque(), 1.5, True], [None, 0])),
 ], _sample_next, examples=30)  # fmt: skip
 

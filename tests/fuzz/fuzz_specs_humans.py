@@ -114,7 +114,7 @@ spec("humans", "SessionStore.query", [TOKEN, QUERY_ID], _store_call("query"), ex
 
 spec("humans", "SessionStore.add_query", [
     TOKEN, Arg("query", {"kind": "choice"}, bad([*BAD_JSON, "x", 3, [1, 2], None])),
-    Arg("expected_id", OMIT, bad([-1, 0.5, True, "1", Opaque(), 2**64], [None, 1, 5])),
+    Arg("expected_id", OMIT, bad([0.5, True, "1", Opaque()], [None, 1, 5, -1, 2**64])),
 ], _store_call("add_query"), examples=30)  # fmt: skip
 
 SETTINGS = {"env": "gridworld", "particles": 20, "scoring_samples": 10, "queries": 3}

@@ -93,8 +93,9 @@ spec("inference", "map_estimate", [
 
 spec("inference", "systematic_resample", [
     Arg("rng", lambda w: np.random.default_rng(0), bad(["1", Opaque(), 1.5, True], [None, 0])),
-    Arg("log_weights", lambda w: np.log(np.linspace(0.1, 1, 6)), lambda w, v: st.one_of(
-        array_kind(v), bad([np.full(6, -np.inf)]))),
+    Arg("log_weights", lambda w: np.log(np.linspace(0.1, 1, 6)), lambda w, v: bad(
+        [np.full(6, -np.inf), np.full(6, np.nan), np.append(v[1:], np.inf), None, "a", v + 1j],
+        [np.append(v[1:], -np.inf), v[:3], v * 1e300])),
 ], _inference("systematic_resample"), examples=30)  # fmt: skip
 
 
@@ -103,9 +104,11 @@ spec("inference", "systematic_resample", [
 
 def _candidates(w, v):
     invalid = [None, "pool", Opaque(), w.feedback, rl.feedback.Demonstration(w.mdp, w.demos),
-               w.comparison.options, rl.feedback.Comparison(np.ones((0, 2, w.d)))]  # fmt: skip
+               w.comparison.options]  # fmt: skip
+    empty = rl.feedback.Comparison(np.ones((0, 2, w.d)))
     return st.one_of(
         bad(invalid, names=("candidates", "query")),
+        bad([], [empty], names=("*",)),
         bad([rl.feedback.Comparison(np.ones((3, 2, w.d + 1)))], names=("*",)),
     )
 

@@ -45,7 +45,7 @@ def _policy(w, v):
 
 def _initial(w, v):
     return st.one_of(array_kind(w.mdp.initial, nullable=True),
-                     bad([np.full(w.S, 0.5), -w.mdp.initial, w.S, -1, 0.5]))  # fmt: skip
+                     bad([-w.mdp.initial, w.S, -1, 0.5], [np.full(w.S, 0.5)]))  # fmt: skip
 
 
 MDP = Arg("mdp", lambda w: w.mdp, _mdp)

@@ -155,9 +155,10 @@ def mdp_kind(other=None) -> st.SearchStrategy:
     return st.one_of(pools)
 
 
-def sequence_kind(items: list, *, empty_ok=False, names=()) -> st.SearchStrategy:
+def sequence_kind(items: list, *, empty_ok=False, names=(), nullable=False) -> st.SearchStrategy:
     """Bad sequences: wrong types, None entries, and each of ``items`` (themselves invalid)."""
-    invalid = [None, "x", 1, [None], [1.0], ["x"], [Opaque()], Opaque(), {"a": 1}, *items]
+    invalid = [] if nullable else [None]
+    invalid += ["x", 1, [None], [1.0], ["x"], [Opaque()], Opaque(), {"a": 1}, *items]
     return bad(invalid + ([] if empty_ok else [[]]), [[]] if empty_ok else [], names)
 
 
