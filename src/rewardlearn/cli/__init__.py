@@ -107,16 +107,6 @@ def main(argv: Sequence[str] | None = None) -> int:
         if arguments.command == "export":
             return export(arguments)
         return demo(arguments)
-    except (ValueError, ImportError, OSError) as error:
+    except (ValueError, ImportError, OSError) as error:  # unknown tokens and store faults too
         print(f"rewardlearn {arguments.command}: {error}", file=sys.stderr)
         return 2
-    except KeyError as error:  # an unknown session token or query id
-        from rewardlearn.humans.store import UnknownQueryError, UnknownSessionError
-
-        if isinstance(error, UnknownSessionError):
-            print(f"rewardlearn {arguments.command}: no session has this token", file=sys.stderr)
-            return 2
-        if isinstance(error, UnknownQueryError):
-            print(f"rewardlearn {arguments.command}: no query {error.args[0]!r}", file=sys.stderr)
-            return 2
-        raise

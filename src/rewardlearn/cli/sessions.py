@@ -104,12 +104,12 @@ def export(arguments: argparse.Namespace) -> int:
 
     if not arguments.db.exists():
         raise ValueError(f"--db: no session store at {arguments.db}")
-    store = SessionStore(arguments.db)
+    store = SessionStore(arguments.db, read_only=True)  # exporting never writes
     try:
         settings = store.settings(arguments.session)
     except KeyError:
         raise ValueError(f"--session: {arguments.db} has no session with this token") from None
-    manager = SessionManager(store, {k: settings[k] for k in ("env", "query")})
+    manager = SessionManager(store, {k: settings[k] for k in ("env", "query") if k in settings})
     arguments.out.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(arguments.out, manager.export(arguments.session))
     print(f"wrote {arguments.out} ({len(manager.feedback(arguments.session))} feedback items)")

@@ -33,12 +33,12 @@ from rewardlearn.feedback.choices import Choice, Ranking, WeakComparison
 from rewardlearn.feedback.demonstrations import Demonstration
 from rewardlearn.feedback.grounded import Critique, EStop
 from rewardlearn.feedback.io import feedback_to_text
-from rewardlearn.humans.answers import InvalidAnswerError, display, normalise
+from rewardlearn.humans.answers import InvalidAnswerError, display, is_integer, normalise
 from rewardlearn.humans.domains import CHOICE_KINDS, make_domain
 from rewardlearn.humans.pools import pool as query_pool
 from rewardlearn.humans.pools import pool_members, spread_subset
 from rewardlearn.humans.settings import DEFAULT_SETTINGS, check_settings, query_kinds
-from rewardlearn.humans.store import AlreadyAnsweredError, SessionStore
+from rewardlearn.humans.store import AlreadyAnsweredError, OutOfOrderAnswerError, SessionStore
 from rewardlearn.inference.particles import ParticleBelief, particle_belief
 from rewardlearn.planning._arrays import unambiguous_batch
 from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
@@ -108,7 +108,29 @@ class SessionManager:
 
     def domain(self, token: str):
         """The session's query domain: its trajectories and how they are shown."""
-        return self._domain(self.store.settings(token))
+        return self._domain(self._settings(token))
+
+    def _settings(self, token: str) -> dict:
+        """The session's stored settings, checked: a hand-edited record fails here, by name."""
+        settings = self.store.settings(token)
+        try:
+            if not is_integer(settings.get("seed")):
+                raise ValueError("seed: missing or not an integer")
+            return check_settings(settings, draw_seed=False)
+        except (ValueError, TypeError) as error:
+            raise self.store.record_error(token, f"the settings are unusable ({error})") from None
+
+    def _read(self, token: str, query_id: int, read, *arguments, **keywords):
+        """``read(...)`` of a stored record; a record of the wrong shape names itself."""
+        try:
+            return read(*arguments, **keywords)
+        except InvalidAnswerError:
+            raise
+        except (KeyError, IndexError, TypeError, ValueError, AttributeError) as error:
+            raise self.store.record_error(
+                token, f"the record cannot be used ({type(error).__name__}: {error})",
+                query_id=query_id,
+            ) from None  # fmt: skip
 
     def _session(self, token: str) -> _Live:
         """The in-memory session, brought up to date with what the store holds.
@@ -119,7 +141,7 @@ class SessionManager:
         """
         live = self._live.get(token)
         if live is None:
-            settings = self.store.settings(token)
+            settings = self._settings(token)
             belief = particle_belief(
                 len(self._domain(settings).feature_names), n_particles=settings["particles"],
                 moves=settings["moves"], rng=np.random.default_rng([settings["seed"], 0]),
@@ -130,12 +152,12 @@ class SessionManager:
             if "pool_index" in record:
                 live.used.add(record["pool_index"])
         for query_id, record, answer in self.store.answers(token, after=live.last_answered):
-            item = self._feedback(live.settings, record, answer)
+            item = self._read(token, query_id, self._feedback, live.settings, record, answer)
             if item is None:
                 live.n_skipped += 1
             else:
                 generator = np.random.default_rng([live.settings["seed"], query_id + 1, 1])
-                live.belief = live.belief.update(item, rng=generator)
+                live.belief = self._read(token, query_id, live.belief.update, item, rng=generator)
             live.last_answered = query_id
             live.n_answers += 1
         live.pending = self.store.next_query(token)
@@ -219,14 +241,21 @@ class SessionManager:
             UnknownSessionError: For a token that does not exist.
             UnknownQueryError: For a query id the session does not have.
             AlreadyAnsweredError: For a query answered before (a replay; nothing changes).
+            OutOfOrderAnswerError: For a query asked after the pending one.
             InvalidAnswerError: For an answer that does not fit the query.
+            StoreError: When the store cannot take the answer (nothing was stored) or holds
+                a record of this session that cannot be used.
         """
         with self._lock(token):
             live = self._session(token)
             record = self.store.query(token, query_id)  # unknown ids raise here
+            if live.pending is not None and query_id > live.pending:
+                raise OutOfOrderAnswerError(query_id, live.pending)
             if live.pending != query_id:
                 raise AlreadyAnsweredError(f"query {query_id} of this session is already answered")
-            normalised = normalise(self._domain(live.settings), record, answer)
+            normalised = self._read(
+                token, query_id, normalise, self._domain(live.settings), record, answer
+            )
             self.store.answer(token, query_id, normalised)  # durable; replays raise here
             live = self._session(token)
             self._ensure_query(token, live)
@@ -252,7 +281,7 @@ class SessionManager:
         pending, skipped = live.pending, live.n_skipped
         query = None
         if pending is not None:
-            query = display(domain, self.store.query(token, pending))
+            query = self._read(token, pending, display, domain, self.store.query(token, pending))
             query["id"] = pending
         return {
             "env": settings["env"], "query_kind": settings["query"],
@@ -268,6 +297,16 @@ class SessionManager:
     # -- feedback ---------------------------------------------------------------------------
 
     def _feedback(self, settings: dict, record: dict, answer):
+        """The feedback item of a stored answer (None for a skip)."""
+        if record.get("kind") != settings["query"]:
+            raise ValueError(f"kind {record.get('kind')!r} in a {settings['query']} session")
+        item = self._item(settings, record, answer)
+        d = len(self._domain(settings).feature_names)
+        if item is not None and item.n_features != d:
+            raise ValueError(f"{item.n_features} features, the domain has {d}")
+        return item
+
+    def _item(self, settings: dict, record: dict, answer):
         if answer == {"skip": True}:
             return None
         kind, beta = record["kind"], settings["beta"]
@@ -291,13 +330,16 @@ class SessionManager:
 
     def feedback(self, token: str) -> list:
         """The session's answers as feedback items (skips left out), in the order asked."""
-        settings = self.store.settings(token)
-        items = (self._feedback(settings, r, a) for _, r, a in self.store.answers(token))
+        settings = self._settings(token)
+        items = (
+            self._read(token, query_id, self._feedback, settings, record, answer)
+            for query_id, record, answer in self.store.answers(token)
+        )
         return [item for item in items if item is not None]
 
     def export(self, token: str) -> str:
         """The session's feedback as a :mod:`rewardlearn.feedback` dataset (JSON lines)."""
-        settings = self.store.settings(token)
+        settings = self._settings(token)
         domain = self._domain(settings)
         metadata = {
             "source": "rewardlearn session", "env": getattr(domain, "env_id", None) or

@@ -29,7 +29,15 @@ import time
 from collections.abc import Iterator, Mapping
 from pathlib import Path
 
-from rewardlearn.humans.store_file import StoreError, connect, translate
+from rewardlearn.humans.store_file import (
+    AlreadyAnsweredError,
+    OutOfOrderAnswerError,
+    StoreError,
+    UnknownQueryError,
+    UnknownSessionError,
+    connect,
+    translate,
+)
 
 __all__ = [
     "AlreadyAnsweredError",
@@ -39,34 +47,6 @@ __all__ = [
     "UnknownQueryError",
     "UnknownSessionError",
 ]
-
-
-class UnknownSessionError(KeyError):
-    """No session has this token."""
-
-
-class UnknownQueryError(KeyError):
-    """The session has no query with this id."""
-
-
-class AlreadyAnsweredError(ValueError):
-    """The query was answered before; a second answer is refused."""
-
-
-class OutOfOrderAnswerError(ValueError):
-    """An earlier query of the session is unanswered; answers are taken in the order asked.
-
-    Attributes:
-        query_id: The query whose answer was refused.
-        pending: The first unanswered query, the one to answer now.
-    """
-
-    def __init__(self, query_id: int, pending: int) -> None:
-        super().__init__(
-            f"query {query_id} of this session cannot be answered before query {pending}, "
-            "which is unanswered: answer the queries in the order asked"
-        )
-        self.query_id, self.pending = query_id, pending
 
 
 def _short(token: str) -> str:

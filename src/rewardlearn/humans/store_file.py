@@ -15,7 +15,13 @@ import sqlite3
 import urllib.parse
 from pathlib import Path
 
-__all__ = ["StoreError"]
+__all__ = [
+    "AlreadyAnsweredError",
+    "OutOfOrderAnswerError",
+    "StoreError",
+    "UnknownQueryError",
+    "UnknownSessionError",
+]
 
 APPLICATION_ID = 0x524C5353  # "RLSS" in the header of every store this package creates
 USER_VERSION = 1  # the layout below
@@ -36,6 +42,40 @@ SCHEMA = (
 )
 
 _RESTORE = "restore it from a backup"
+
+
+class UnknownSessionError(KeyError, ValueError):
+    """No session has this token (a ``KeyError`` for lookups, a ``ValueError`` for callers)."""
+
+    def __str__(self) -> str:
+        return "token: no session has this token"
+
+
+class UnknownQueryError(KeyError, ValueError):
+    """The session has no query with this id (a ``KeyError`` and a ``ValueError``)."""
+
+    def __str__(self) -> str:
+        return f"query_id: the session has no query {self.args[0]!r}"
+
+
+class AlreadyAnsweredError(ValueError):
+    """The query was answered before; a second answer is refused."""
+
+
+class OutOfOrderAnswerError(ValueError):
+    """An earlier query of the session is unanswered; answers are taken in the order asked.
+
+    Attributes:
+        query_id: The query whose answer was refused.
+        pending: The first unanswered query, the one to answer now.
+    """
+
+    def __init__(self, query_id: int, pending: int) -> None:
+        super().__init__(
+            f"query {query_id} of this session cannot be answered before query {pending}, "
+            "which is unanswered: answer the queries in the order asked"
+        )
+        self.query_id, self.pending = query_id, pending
 
 
 class StoreError(ValueError):

@@ -16,6 +16,7 @@ outside the package's static folder and the session store is read or written.
 """
 
 import json
+import logging
 import os
 import time
 from importlib import resources
@@ -25,7 +26,9 @@ from typing import TYPE_CHECKING
 from rewardlearn.humans.interactive import InvalidAnswerError, SessionManager, query_kinds
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
+    OutOfOrderAnswerError,
     SessionStore,
+    StoreError,
     UnknownQueryError,
     UnknownSessionError,
 )
@@ -114,9 +117,23 @@ def create_app(
     def replayed(request, exception):
         return error(409, str(exception))
 
+    @app.exception_handler(OutOfOrderAnswerError)
+    def out_of_order(request, exception):
+        return error(409, str(exception))
+
     @app.exception_handler(InvalidAnswerError)
     def invalid(request, exception):
         return error(422, str(exception))
+
+    @app.exception_handler(StoreError)
+    def store_fault(request, exception):
+        # the file's path and the repair are for whoever runs the server, not the participant
+        logging.getLogger("rewardlearn.web").error("session store: %s", exception)
+        if exception.retry:
+            response = error(503, "the answer could not be saved yet; it will be sent again")
+            response.headers["Retry-After"] = "2"
+            return response
+        return error(500, "the session store cannot be used; the server's log says why")
 
     async def json_body(request, *, required: bool):
         # a JSON content type: a cross-site form cannot send one without the page's consent

@@ -236,6 +236,12 @@ async function send(answer, queryId = current && current.query ? current.query.i
         body: JSON.stringify({query_id: queryId, answer}),
       });
       const body = await response.json();
+      if (response.status >= 500) {
+        // not stored (a busy or broken store): keep the answer and send it again
+        setStatus(`The server could not save your answer yet; it is kept and will be sent again (try ${attempt + 1})…`);
+        await new Promise((resolve) => setTimeout(resolve, 2000));
+        continue;
+      }
       forget();
       if (response.status === 409) {
         // stored already: our own answer after a lost reply, or one given in another window
