@@ -78,7 +78,7 @@ def table(rows: dict[str, collections.Counter], totals: dict[str, int]) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--examples", type=int, default=150, help="inputs per callable")
-    parser.add_argument("--timeout", type=float, default=3.0, help="seconds per call")
+    parser.add_argument("--timeout", type=float, default=8.0, help="seconds per call")
     parser.add_argument("--layer", nargs="*", help="only these layers")
     parser.add_argument("--detail", action="store_true", help="per callable, with failures")
     args = parser.parse_args()

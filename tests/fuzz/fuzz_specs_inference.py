@@ -109,7 +109,7 @@ def _candidates(w, v):
     return st.one_of(
         bad(invalid, names=("candidates", "query")),
         bad([], [empty], names=("*",)),
-        bad([rl.feedback.Comparison(np.ones((3, 2, w.d + 1)))], names=("*",)),
+        bad([], [rl.feedback.Comparison(np.ones((3, 2, w.d + 1)))], names=("*",)),
     )
 
 
@@ -117,7 +117,7 @@ def _belief(w, v):
     invalid = [None, "b", 1, Opaque(), np.zeros((0, w.d)), np.full((5, w.d), np.nan), [],
                np.zeros(w.d), np.full((5, w.d), np.inf)]  # fmt: skip
     return st.one_of(
-        bad(invalid, [w.samples, w.particles]), bad([np.ones((5, w.d + 1))], names=("*",))
+        bad(invalid, [w.samples, w.particles]), bad([], [np.ones((5, w.d + 1))], names=("*",))
     )
 
 
@@ -139,7 +139,7 @@ spec("active", "select", [CANDIDATES, BELIEF, ACQUISITION, Arg("rng", OMIT, rng_
 
 
 def _weights(w, v):
-    return st.one_of(array_kind(v), bad([np.ones((3, w.d + 1)), np.zeros((0, w.d))],
+    return st.one_of(array_kind(v), bad([], [np.ones((3, w.d + 1)), np.zeros((0, w.d))],
                                         names=("*",)))  # fmt: skip
 
 
