@@ -43,6 +43,17 @@ def _feedback_items(feedback, name: str) -> list[Feedback]:
     return items
 
 
+MAX_ELEMENTS = 10**8
+"""Most numbers a batch of samples may hold (samples x dimensions): 800 MB of float64."""
+
+
+def _check_size(value, name: str, limit: int = MAX_ELEMENTS) -> int:
+    value = check_positive_int(value, name)
+    if value > limit:
+        raise ValueError(f"{name}: expected a positive integer at most {limit:.0e}, got {value}")
+    return value
+
+
 class _SphereFields(NamedTuple):
     d: int
 
@@ -58,7 +69,7 @@ class SpherePrior(_SphereFields):
 
     def __new__(cls, d: int):
         """Check the dimension."""
-        return super().__new__(cls, check_positive_int(d, "d"))
+        return super().__new__(cls, _check_size(d, "d", MAX_ELEMENTS))
 
     def log_density(self, W: np.ndarray) -> np.ndarray:
         """Constant on the sphere."""
@@ -66,7 +77,8 @@ class SpherePrior(_SphereFields):
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` uniform points on the sphere."""
-        points = as_rng(rng).standard_normal((check_positive_int(n, "n"), self.d))
+        n = _check_size(n, "n", MAX_ELEMENTS // self.d)
+        points = as_rng(rng).standard_normal((n, self.d))
         return points / np.linalg.norm(points, axis=1, keepdims=True)
 
     def proposal(self):
@@ -84,7 +96,8 @@ class GaussianPrior(_GaussianFields):
 
     Args:
         d: Dimension, a positive integer.
-        scale: Standard deviation of each weight, positive and finite.
+        scale: Standard deviation of each weight, in [1e-100, 1e100] (its square must be a
+            float).
     """
 
     __slots__ = ()
@@ -92,7 +105,9 @@ class GaussianPrior(_GaussianFields):
     def __new__(cls, d: int, scale: float = 1.0):
         """Check the dimension and scale."""
         scale = mh.check_real(scale, "scale", "prior scale", positive=True)
-        return super().__new__(cls, check_positive_int(d, "d"), scale)
+        if not 1e-100 <= scale <= 1e100:
+            raise ValueError(f"scale: expected a prior scale in [1e-100, 1e100], got {scale}")
+        return super().__new__(cls, _check_size(d, "d", MAX_ELEMENTS), scale)
 
     def log_density(self, W: np.ndarray) -> np.ndarray:
         """Up to a constant."""
@@ -100,7 +115,8 @@ class GaussianPrior(_GaussianFields):
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` prior draws."""
-        return self.scale * as_rng(rng).standard_normal((check_positive_int(n, "n"), self.d))
+        n = _check_size(n, "n", MAX_ELEMENTS // self.d)
+        return self.scale * as_rng(rng).standard_normal((n, self.d))
 
     def proposal(self):
         """Gaussian random walk whose step is measured in units of the prior's scale."""
@@ -325,11 +341,11 @@ def posterior(
     if not isinstance(infer_beta, (bool, np.bool_)):
         raise TypeError(f"infer_beta: expected True or False, got {infer_beta!r}")
     settings = {
-        "n_samples": check_positive_int(n_samples, "n_samples"),
-        "n_chains": check_positive_int(n_chains, "n_chains"),
+        "n_samples": _check_size(n_samples, "n_samples", MAX_ELEMENTS // d),
+        "n_chains": _check_size(n_chains, "n_chains", MAX_ELEMENTS // d),
         "burn_in": mh.check_count(burn_in, "burn_in"),
         "thin": check_positive_int(thin, "thin"),
-        "step_size": mh.check_real(step_size, "step_size", "proposal scale", positive=True),
+        "step_size": mh.check_step_size(step_size),
         "target_acceptance": mh.check_target(target_acceptance, "target_acceptance"),
         "infer_beta": bool(infer_beta),
         "log_beta_prior": _log_beta_prior(log_beta_prior),

@@ -141,6 +141,21 @@ def check_real(value, name: str, what: str, *, positive: bool = False) -> float:
     return number
 
 
+MAX_STEP_SIZE = 10.0
+"""The largest proposal scale, in units of the prior's scale (adaptation stays below it)."""
+
+
+def check_step_size(value, name: str = "step_size") -> float:
+    """``value`` as a positive proposal scale of at most :data:`MAX_STEP_SIZE`."""
+    step = check_real(value, name, "proposal scale", positive=True)
+    if step > MAX_STEP_SIZE:
+        raise ValueError(
+            f"{name}: expected a positive proposal scale at most {MAX_STEP_SIZE:g} (in units "
+            f"of the prior's scale), got {step}"
+        )
+    return step
+
+
 def check_count(value, name: str) -> int:
     """``value`` as a non-negative int (0 allowed); floats, strings and bools are refused."""
     if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):

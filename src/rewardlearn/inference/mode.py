@@ -12,8 +12,10 @@ from typing import NamedTuple
 import numpy as np
 import scipy.optimize
 
+from rewardlearn._validation import as_float_array
 from rewardlearn.feedback.base import Feedback
-from rewardlearn.inference.belief import GaussianPrior, SpherePrior, unit_sphere
+from rewardlearn.inference.belief import GaussianPrior, SpherePrior, _check_prior, _feedback_items
+from rewardlearn.inference.mh import check_count, check_real
 
 __all__ = ["Laplace", "Mode", "laplace", "map_estimate", "torch_map"]
 
@@ -38,10 +40,20 @@ class Laplace(NamedTuple):
 
 
 def _items(feedback) -> list[Feedback]:
-    items = [feedback] if isinstance(feedback, Feedback) else list(feedback)
+    items = _feedback_items(feedback, "feedback")
     if not items:
         raise ValueError("feedback: expected at least one feedback item")
+    d = items[0].n_features
+    if any(item.n_features != d for item in items):
+        raise ValueError(f"feedback: every item must have the first one's {d} features")
     return items
+
+
+def _check_step(step) -> float:
+    step = check_real(step, "step", "finite-difference step", positive=True)
+    if step > 1.0:
+        raise ValueError(f"step: expected a finite-difference step of at most 1, got {step}")
+    return step
 
 
 def _log_posterior(items, prior):
@@ -69,7 +81,8 @@ def map_estimate(feedback, prior=None, *, x0=None, step: float = 1e-5) -> Mode:
     """
     items = _items(feedback)
     d = items[0].n_features
-    prior = unit_sphere(d) if prior is None else prior
+    prior = _check_prior(prior, d)
+    step = _check_step(step)
     value = _log_posterior(items, prior)
     on_sphere = isinstance(prior, SpherePrior)
 
@@ -79,6 +92,9 @@ def map_estimate(feedback, prior=None, *, x0=None, step: float = 1e-5) -> Mode:
     if x0 is None:
         starts = prior.sample(np.random.default_rng(0), 64)
         x0 = starts[int(np.argmax(value(starts)))]
+    x0 = as_float_array(x0, "x0", ndim=1)
+    if x0.shape != (d,) or (on_sphere and not np.any(x0)):
+        raise ValueError(f"x0: expected ({d},) starting weights, not all zero, got {x0!r}")
     offsets = step * np.concatenate([np.eye(d), -np.eye(d)])
 
     def negative(theta: np.ndarray):
@@ -87,7 +103,7 @@ def map_estimate(feedback, prior=None, *, x0=None, step: float = 1e-5) -> Mode:
         return -values[0], -gradient
 
     result = scipy.optimize.minimize(
-        negative, np.asarray(x0, dtype=float), jac=True, method="L-BFGS-B",
+        negative, x0, jac=True, method="L-BFGS-B",
         options={"gtol": 1e-7, "maxiter": 500},
     )  # fmt: skip
     return Mode(to_weights(result.x), -float(result.fun), bool(result.success))
@@ -101,6 +117,7 @@ def laplace(feedback, prior: GaussianPrior, *, step: float = 1e-4) -> Laplace:
     """
     if not isinstance(prior, GaussianPrior):
         raise ValueError("prior: the Laplace approximation needs a Gaussian prior on R^d")
+    step = _check_step(step)
     items = _items(feedback)
     mode = map_estimate(items, prior)
     value = _log_posterior(items, prior)
@@ -135,6 +152,14 @@ def torch_map(feedback, model, *, steps: int = 500, lr: float = 0.01, weight_dec
     items = _items(feedback)
     if not all(hasattr(item, "torch_log_likelihood") for item in items):
         raise TypeError("feedback: torch_map needs choice-type feedback with option features")
+    if not isinstance(model, torch.nn.Module) or not list(model.parameters()):
+        raise TypeError(f"model: expected a torch.nn.Module with parameters, got {model!r}")
+    if check_count(steps, "steps") < 1:
+        raise ValueError("steps: expected at least one step")
+    lr = check_real(lr, "lr", "learning rate", positive=True)
+    weight_decay = check_real(weight_decay, "weight_decay", "L2 penalty")
+    if weight_decay < 0:
+        raise ValueError(f"weight_decay: expected a non-negative penalty, got {weight_decay}")
     dtype = next(model.parameters()).dtype
     options = [torch.as_tensor(item.options, dtype=dtype) for item in items]
     optimiser = torch.optim.Adam(model.parameters(), lr=lr, weight_decay=weight_decay)
@@ -148,4 +173,9 @@ def torch_map(feedback, model, *, steps: int = 500, lr: float = 0.01, weight_dec
         (-log_likelihood()).backward()
         optimiser.step()
     with torch.no_grad():
-        return model, float(log_likelihood())
+        final = float(log_likelihood())
+    if not np.isfinite(final):
+        raise ValueError(
+            f"lr: training diverged (log-likelihood {final}); try a smaller learning rate"
+        )
+    return model, final

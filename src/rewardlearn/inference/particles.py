@@ -27,7 +27,13 @@ from rewardlearn.feedback.choices import Choice, Ranking
 from rewardlearn.feedback.demonstrations import Demonstration
 from rewardlearn.feedback.grounded import Critique
 from rewardlearn.inference import mh
-from rewardlearn.inference.belief import _check_prior, _feedback_items, unit_sphere
+from rewardlearn.inference.belief import (
+    MAX_ELEMENTS,
+    _check_prior,
+    _check_size,
+    _feedback_items,
+    unit_sphere,
+)
 
 __all__ = ["ParticleBelief", "particle_belief", "pool_feedback", "systematic_resample"]
 
@@ -134,7 +140,8 @@ class ParticleBelief:
         moves: Metropolis-Hastings steps per update.
         step_size: Proposal scale of the next update's moves (adapted towards an
             acceptance rate of 0.3 between updates).
-        acceptance_rate: Fraction of the last update's moves that were accepted.
+        acceptance_rate: Fraction of the last update's moves that were accepted (None
+            before the first update, or with no moves).
     """
 
     samples: np.ndarray
@@ -142,7 +149,7 @@ class ParticleBelief:
     prior: object
     moves: int = 10
     step_size: float = 0.3
-    acceptance_rate: float = float("nan")
+    acceptance_rate: float | None = None
 
     def __post_init__(self) -> None:
         samples = as_float_array(self.samples, "samples", ndim=2)
@@ -152,7 +159,7 @@ class ParticleBelief:
         object.__setattr__(self, "feedback", tuple(_feedback_items(self.feedback, "feedback")))
         object.__setattr__(self, "prior", _check_prior(self.prior, samples.shape[1]))
         object.__setattr__(self, "moves", mh.check_count(self.moves, "moves"))
-        step = mh.check_real(self.step_size, "step_size", "proposal scale", positive=True)
+        step = mh.check_step_size(self.step_size)
         object.__setattr__(self, "step_size", step)
 
     @property
@@ -181,11 +188,11 @@ class ParticleBelief:
             rng: Seed or generator; the same one gives the same belief.
         """
         more = _feedback_items(more_feedback, "more_feedback")
+        generator = as_rng(rng)
         if not more:
             return self
         if any(item.n_features != self.n_features for item in more):
             raise ValueError(f"more_feedback: every item must have {self.n_features} features")
-        generator = as_rng(rng)
         log_weights = np.zeros(len(self.samples))
         for item in more:
             log_weights = log_weights + item.log_likelihood(self.samples)
@@ -200,7 +207,7 @@ class ParticleBelief:
         for _ in range(self.moves):
             state, info = mh.step(generator, state, log_density, propose)
             accepted += float(info.accepted.mean())
-        rate = accepted / self.moves if self.moves else float("nan")
+        rate = accepted / self.moves if self.moves else None
         # one Robbins-Monro-style nudge per update, outside the moves, keeps them reversible
         step = self.step_size * float(np.exp(rate - 0.3)) if self.moves else self.step_size
         return ParticleBelief(
@@ -236,7 +243,8 @@ def particle_belief(
         if d is not None:
             check_positive_int(d, "d")
         prior = _check_prior(prior, getattr(prior, "d", None) if d is None else d)
-    step_size = mh.check_real(step_size, "step_size", "proposal scale", positive=True)
+    step_size = mh.check_step_size(step_size)
     moves = mh.check_count(moves, "moves")
-    samples = prior.sample(as_rng(rng), check_positive_int(n_particles, "n_particles"))
+    n_particles = _check_size(n_particles, "n_particles", MAX_ELEMENTS // prior.d)
+    samples = prior.sample(as_rng(rng), n_particles)
     return ParticleBelief(samples, (), prior, moves=moves, step_size=step_size)
