@@ -53,7 +53,7 @@ def test_teachers_refuse_queries_of_other_features(teacher):
      (lambda: abbeel_ng_bound(0.1, 0.05, 1.0, 4), "gamma"),
      (lambda: syed_schapire_bound(0.1, 0.05, 0.9, -2), "k"),
      (lambda: syed_schapire_bound(0.1, 1.5, 0.9, 2), "delta"),
-     (lambda: var_order_statistic(10.5, 0.9, 0.05), "losses"),
+     (lambda: var_order_statistic(10.5, 0.9, 0.05), "n"),
      (lambda: var_order_statistic(10, "0.9", 0.05), "alpha"),
      (lambda: value_at_risk(np.ones(5), axis=3), "axis"),
      (lambda: value_at_risk(2.0), "losses"),

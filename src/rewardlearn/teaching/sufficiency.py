@@ -13,6 +13,7 @@ for comparison: they ask for orders of magnitude more demonstrations.
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -65,8 +66,9 @@ def _demonstrations_needed(numerator: float, epsilon: float, gamma: float, log_t
     log_count = np.log(numerator) - 2 * np.log(epsilon * (1 - gamma)) + np.log(log_term)
     if not log_count < 62 * np.log(2):
         raise ValueError(
-            f"epsilon: the bound asks for about e^{log_count:.1f} demonstrations; choose a "
-            "larger epsilon or a smaller gamma"
+            f"epsilon, gamma, k: the bound asks for about e^{log_count:.1f} demonstrations, "
+            "more than any integer holds; choose a larger epsilon, a smaller gamma or fewer "
+            "features k"
         )
     return int(np.ceil(np.exp(log_count)))
 
@@ -78,9 +80,9 @@ def var_order_statistic(n: int, alpha: float, delta: float) -> int:
     (the normal approximation to the binomial, with a continuity correction).
     """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
-        raise ValueError(f"losses: expected at least one sample, got {n!r}")
+        raise ValueError(f"n: expected at least one sample, got {n!r}")
     alpha, delta = _check_level(alpha, "alpha"), _check_level(delta, "delta")
-    z = ndtri(1.0 - delta)
+    z = -ndtri(delta)  # z_{1-delta}, finite even where 1 - delta rounds to 1
     k = int(np.ceil(n * alpha + z * np.sqrt(n * alpha * (1.0 - alpha)) - 0.5))
     return min(max(k, 1), n)
 
@@ -90,9 +92,23 @@ def value_at_risk(losses, alpha: float = 0.95, delta: float = 0.05, *, axis: int
     values = as_float_array(losses, "losses")
     if values.ndim == 0:
         raise ValueError("losses: expected an array of losses, got a scalar")
-    values = np.sort(values, axis=check_axis(axis, values.ndim))
+    axis = check_axis(axis, values.ndim)
+    if values.shape[axis] == 0:
+        raise ValueError(f"losses: expected at least one sample along axis {axis}")
+    values = np.sort(values, axis=axis)
     k = var_order_statistic(values.shape[axis], alpha, delta)
     return np.take(values, k - 1, axis=axis)
+
+
+@contextlib.contextmanager
+def _rewards_of(name: str):
+    """Name ``name`` in a planner's complaint about the rewards made from it."""
+    try:
+        yield
+    except ValueError as error:
+        if not str(error).startswith("reward:"):
+            raise
+        raise ValueError(f"{name}: the rewards these weights give are unusable ({error})") from None
 
 
 def _values(mdp: TabularMDP, samples, policy) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -108,11 +124,12 @@ def _values(mdp: TabularMDP, samples, policy) -> tuple[np.ndarray, np.ndarray, n
         )
     rewards = unambiguous_batch(mdp, mdp.reward(samples))
     uniform = np.full((mdp.n_states, mdp.n_actions), 1 / mdp.n_actions)
-    values = (
-        value_iteration(mdp, rewards, tol=1e-10).V,
-        policy_evaluation(mdp, policy, rewards),
-        policy_evaluation(mdp, uniform, rewards),
-    )
+    with _rewards_of("samples"):
+        values = (
+            value_iteration(mdp, rewards, tol=1e-10).V,
+            policy_evaluation(mdp, policy, rewards),
+            policy_evaluation(mdp, uniform, rewards),
+        )
     return tuple(v[:, 0] for v in values) if mdp.horizon is not None else values
 
 
@@ -189,7 +206,8 @@ def demonstration_sufficiency(
         raise ValueError(
             f"map_weights: expected ({mdp.n_features},) weights, got shape {map_weights.shape}"
         )
-    policy = value_iteration(mdp, mdp.reward(map_weights), tol=1e-10).policy
+    with _rewards_of("map_weights"):
+        policy = value_iteration(mdp, mdp.reward(map_weights), tol=1e-10).policy
     best, judged, uniform = _values(mdp, samples, policy)
     losses = _normalised_loss(best @ mdp.initial, judged @ mdp.initial, uniform @ mdp.initial)
     by_start = _normalised_loss(best, judged, uniform)
@@ -205,7 +223,7 @@ def abbeel_ng_bound(epsilon: float, delta: float, gamma: float, k: int) -> int:
     ``m >= 2 k / (epsilon (1 - gamma))^2 log(2 k / delta)`` for k features in [0, 1].
     """
     epsilon, delta, gamma, k = _check_bound_settings(epsilon, delta, gamma, k)
-    return _demonstrations_needed(2 * k, epsilon, gamma, np.log(2 * k / delta))
+    return _demonstrations_needed(2.0 * k, epsilon, gamma, np.log(2.0 * k / delta))
 
 
 def syed_schapire_bound(epsilon: float, delta: float, gamma: float, k: int) -> int:
@@ -214,4 +232,4 @@ def syed_schapire_bound(epsilon: float, delta: float, gamma: float, k: int) -> i
     ``m >= 2 / (epsilon (1 - gamma))^2 log(2 k / delta)``.
     """
     epsilon, delta, gamma, k = _check_bound_settings(epsilon, delta, gamma, k)
-    return _demonstrations_needed(2, epsilon, gamma, np.log(2 * k / delta))
+    return _demonstrations_needed(2.0, epsilon, gamma, np.log(2.0 * k / delta))
