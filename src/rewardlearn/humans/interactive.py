@@ -21,6 +21,7 @@ a restart replaying the answers rebuilds the same belief and the same next query
 from __future__ import annotations
 
 import itertools
+import os
 import threading
 from dataclasses import dataclass, field
 
@@ -38,7 +39,12 @@ from rewardlearn.humans.domains import CHOICE_KINDS, make_domain
 from rewardlearn.humans.pools import pool as query_pool
 from rewardlearn.humans.pools import pool_members, spread_subset
 from rewardlearn.humans.settings import DEFAULT_SETTINGS, check_settings, query_kinds
-from rewardlearn.humans.store import AlreadyAnsweredError, OutOfOrderAnswerError, SessionStore
+from rewardlearn.humans.store import (
+    AlreadyAnsweredError,
+    OutOfOrderAnswerError,
+    SessionStore,
+    UnknownSessionError,
+)
 from rewardlearn.inference.particles import ParticleBelief, particle_belief
 from rewardlearn.planning._arrays import unambiguous_batch
 from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
@@ -83,8 +89,17 @@ class SessionManager:
     """
 
     def __init__(self, store: SessionStore | str, defaults: dict | None = None) -> None:
+        if not isinstance(store, (SessionStore, str, os.PathLike)):
+            raise TypeError(
+                f"store: expected a SessionStore or a path to its file, got {type(store).__name__}"
+            )
         self.store = store if isinstance(store, SessionStore) else SessionStore(store)
-        self.defaults = check_settings(dict(defaults or {}), draw_seed=False)
+        if defaults is not None and not isinstance(defaults, dict):
+            raise TypeError(f"defaults: expected a dict of settings, got {type(defaults).__name__}")
+        try:
+            self.defaults = check_settings(dict(defaults or {}), draw_seed=False)
+        except (ValueError, TypeError) as error:
+            raise type(error)(f"defaults: {error}") from None
         self._live: dict[str, _Live] = {}
         self._locks: dict[str, threading.Lock] = {}
         self._guard = threading.Lock()
@@ -100,6 +115,8 @@ class SessionManager:
         return token
 
     def _lock(self, token: str) -> threading.Lock:
+        if not isinstance(token, str):
+            raise UnknownSessionError(token)
         with self._guard:
             return self._locks.setdefault(token, threading.Lock())
 

@@ -27,7 +27,6 @@ import sqlite3
 import threading
 import time
 from collections.abc import Iterator, Mapping
-from pathlib import Path
 
 from rewardlearn.humans.store_file import (
     AlreadyAnsweredError,
@@ -35,7 +34,11 @@ from rewardlearn.humans.store_file import (
     StoreError,
     UnknownQueryError,
     UnknownSessionError,
+    check_flag,
+    check_path,
+    check_timeout,
     connect,
+    json_text,
     translate,
 )
 
@@ -78,9 +81,10 @@ class SessionStore:
     def __init__(
         self, path: str | os.PathLike, *, read_only: bool = False, timeout: float = 5.0
     ) -> None:
-        self.path = Path(path)
+        self.path = check_path(path)
+        read_only = check_flag(read_only, "read_only")
         self._lock = threading.Lock()
-        self._timeout = float(timeout)
+        self._timeout = check_timeout(timeout)
         self._db, self.read_only_reason = connect(
             self.path, read_only=read_only, timeout=self._timeout
         )
@@ -196,7 +200,7 @@ class SessionStore:
         token = "-"
         while token.startswith("-"):  # one that no command line takes for an option
             token = secrets.token_urlsafe(32)
-        record = json.dumps(dict(settings or {}), allow_nan=False)
+        record = json_text({} if settings is None else settings, "settings", mapping=True)
         with self._snapshot(unsaved="the new session") as db:
             db.execute("INSERT INTO sessions VALUES (?, ?, ?)", (token, time.time(), record))
         return token
@@ -224,7 +228,11 @@ class SessionStore:
                 otherwise add nothing and return None. Checked in the same transaction as
                 the insert, so two processes that both pick a next query add one.
         """
-        record = json.dumps(dict(query), allow_nan=False)
+        record = json_text(query, "query", mapping=True)
+        if expected_id is not None and (
+            isinstance(expected_id, bool) or not isinstance(expected_id, int) or expected_id < 0
+        ):
+            raise ValueError(f"expected_id: expected None or a query id >= 0, got {expected_id!r}")
         with self._snapshot(unsaved="the query") as db:
             self._check_session(db, token)
             answered = self._check_order(db, token)
@@ -274,7 +282,7 @@ class SessionStore:
         """
         with self._snapshot(unsaved="the answer") as db:
             self._check_id(db, token, query_id)
-            chosen = json.dumps(answer, allow_nan=False)
+            chosen = json_text(answer, "answer")
             answered = self._check_order(db, token)
             if query_id < answered:
                 raise AlreadyAnsweredError(f"query {query_id} of this session is already answered")

@@ -10,9 +10,13 @@ exported, and every write raises a :class:`StoreError` saying why.
 
 from __future__ import annotations
 
+import json
+import math
+import numbers
 import os
 import sqlite3
 import urllib.parse
+from collections.abc import Mapping
 from pathlib import Path
 
 __all__ = [
@@ -21,6 +25,10 @@ __all__ = [
     "StoreError",
     "UnknownQueryError",
     "UnknownSessionError",
+    "check_flag",
+    "check_path",
+    "check_timeout",
+    "json_text",
 ]
 
 APPLICATION_ID = 0x524C5353  # "RLSS" in the header of every store this package creates
@@ -320,3 +328,50 @@ def _check_layout(db: sqlite3.Connection, path: Path, *, writable: bool) -> None
     if writable and application == 0:  # a store of an earlier release: mark it as one
         db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
         db.execute(f"PRAGMA user_version = {USER_VERSION}")
+
+
+def check_path(path) -> Path:
+    """``path`` (a str or ``os.PathLike``) as a ``Path``, else ``TypeError`` naming it."""
+    if isinstance(path, bytes) or not isinstance(path, (str, os.PathLike)):
+        raise TypeError(f"path: expected a file path (str or os.PathLike), got {path!r}")
+    text = os.fspath(path)
+    if isinstance(text, bytes) or not text or "\x00" in text:
+        raise ValueError(f"path: expected the path of a file, got {text!r}")
+    if os.path.isdir(text):
+        raise ValueError(f"path: {text} is a folder; expected the path of the store's file")
+    return Path(text)
+
+
+def json_text(value, name: str, *, mapping: bool = False) -> str:
+    """``value`` as JSON text (finite numbers, string keys), else an error naming ``name``.
+
+    Args:
+        value: The value to store.
+        name: The argument it came from.
+        mapping: Whether it must be a JSON object (a ``Mapping``).
+    """
+    if mapping and not isinstance(value, Mapping):
+        raise TypeError(f"{name}: expected a JSON object (a dict), got {type(value).__name__}")
+    try:
+        return json.dumps(dict(value) if mapping else value, allow_nan=False)
+    except (TypeError, ValueError, RecursionError) as error:
+        raise ValueError(
+            f"{name}: expected JSON data (finite numbers, strings, lists and objects with "
+            f"string keys): {error}"
+        ) from None
+
+
+def check_flag(value, name: str) -> bool:
+    """``value`` if it is a bool (numpy's too), else ``TypeError`` naming ``name``."""
+    if type(value).__name__ not in ("bool", "bool_"):
+        raise TypeError(f"{name}: expected True or False, got {value!r}")
+    return bool(value)
+
+
+def check_timeout(timeout) -> float:
+    """``timeout`` in seconds, a finite non-negative number."""
+    if isinstance(timeout, bool) or not isinstance(timeout, numbers.Real):
+        raise TypeError(f"timeout: expected seconds as a number, got {timeout!r}")
+    if not (math.isfinite(timeout) and timeout >= 0):
+        raise ValueError(f"timeout: expected a finite number of seconds >= 0, got {timeout}")
+    return float(timeout)
