@@ -207,3 +207,35 @@ def test_a_held_key_answers_once_and_a_reload_keeps_an_unsent_answer(browser, tm
     finally:
         stop_server(server)
     assert [a for _, _, a in SessionStore(db).answers(token)] == [{"choice": 2}, {"choice": 1}]
+
+
+def test_an_answer_the_store_could_not_take_is_kept_and_sent_again(browser, tmp_path):
+    db, port = tmp_path / "sessions.db", free_port()
+    server = start_server(db, port, "--env", "driver", "--queries", "4")
+    refused = []
+
+    def busy_once(route):  # the server's reply to a full disk or a held lock
+        if refused:
+            route.continue_()
+            return
+        refused.append(route.request.post_data)
+        body = '{"error": "the answer could not be saved yet; it will be sent again"}'
+        route.fulfill(status=503, headers={"Retry-After": "2"}, content_type="application/json",
+                      body=body)  # fmt: skip
+
+    try:
+        page = browser.new_page()
+        page.route("**/api/sessions/*/answers", busy_once)
+        page.goto(f"http://127.0.0.1:{port}/")
+        page.click("#start")
+        page.wait_for_selector("[data-answer='1']")
+        token = page.url.rsplit("/", 1)[1]
+        page.click("[data-answer='1']")
+        from playwright.sync_api import expect
+
+        expect(page.locator("#status")).to_contain_text("kept", timeout=10_000)
+        wait_for_answers(page, 1)
+    finally:
+        stop_server(server)
+    assert len(refused) == 1
+    assert [a for _, _, a in SessionStore(db).answers(token)] == [{"choice": 1}]
