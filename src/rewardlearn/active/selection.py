@@ -55,13 +55,21 @@ def score(candidates: Choice, belief: SampleBelief | np.ndarray, acquisition: st
             :class:`~rewardlearn.inference.SampleBelief` or a particle belief) or samples
             ``(n, d)``, n >= 1.
         acquisition: A name from :data:`rewardlearn.active.ACQUISITIONS`.
-        rng: Seed or Generator for the acquisitions that draw (``random``, ``thompson``).
+        rng: Seed or Generator for the acquisitions that draw (``random``, ``thompson``);
+            checked whichever acquisition is used.
+
+    Raises:
+        TypeError: If the candidates are not a pool of choice queries, the belief has no
+            samples or ``rng`` is not None, an int seed, a SeedSequence or a Generator.
+        ValueError: If the belief's samples do not match the pool, the acquisition is
+            unknown or the seed is negative.
     """
     _check_query(candidates, "candidates")
     samples = _belief_samples(belief, candidates.n_features)
     function = _acquisition(acquisition)
+    generator = as_rng(rng)
     if acquisition in ("random", "thompson"):
-        return function(candidates, samples, rng=rng)
+        return function(candidates, samples, rng=generator)
     return function(candidates, samples)
 
 

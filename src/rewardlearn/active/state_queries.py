@@ -14,7 +14,7 @@ import numpy as np
 
 from rewardlearn._validation import as_float_array
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.feedback._checks import check_mdp
+from rewardlearn.feedback._checks import check_mdp, reward_range
 from rewardlearn.planning import policy_evaluation, value_iteration
 from rewardlearn.planning._arrays import unambiguous_batch
 
@@ -53,6 +53,8 @@ def active_var(mdp: TabularMDP, samples, policy, *, alpha: float = 0.95) -> Stat
             f"features), got shape {weights.shape}"
         )
     rewards = unambiguous_batch(mdp, mdp.reward(weights))
-    loss = value_iteration(mdp, rewards, tol=1e-10).V - policy_evaluation(mdp, policy, rewards)
+    with reward_range("samples"):
+        optimal = value_iteration(mdp, rewards, tol=1e-10).V
+        loss = optimal - policy_evaluation(mdp, policy, rewards)
     var = np.quantile(np.maximum(loss, 0.0), alpha, axis=0)
     return StateRisk(var, int(np.argmax(var)))

@@ -7,6 +7,8 @@ has to check the weights it is given.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from numbers import Integral, Real
 
 import numpy as np
@@ -27,6 +29,7 @@ __all__ = [
     "check_returns",
     "check_rows",
     "feature_rows",
+    "reward_range",
 ]
 
 
@@ -52,6 +55,22 @@ def check_rationality(value, name: str = "beta", what: str = "rationality") -> f
     if not (np.isfinite(number) and number > 0):
         raise ValueError(f"{name}: expected a positive {what}, got {number}")
     return number
+
+
+@contextmanager
+def reward_range(name: str) -> Iterator[None]:
+    """Raise the planners' complaint about rewards out of range under ``name``.
+
+    The planners name the reward they were given; where that reward was built from an
+    argument (weights, say), the argument is what the caller has to change.
+    """
+    try:
+        yield
+    except ValueError as error:
+        message = str(error)
+        if not message.startswith(("reward:", "reward, beta:")):
+            raise
+        raise ValueError(f"{name}: the rewards it gives are out of range ({message})") from error
 
 
 def check_index(value, name: str, upper: int, what: str = "an index") -> int:

@@ -15,19 +15,31 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import as_float_array, check_positive_int
 from rewardlearn.feedback._checks import as_chosen
 
 __all__ = ["Feedback", "as_weights", "log_softmax_choice"]
 
 
 def as_weights(W, n_features: int) -> tuple[np.ndarray, bool]:
-    """``W`` as a ``(n, d)`` batch, and whether a single ``(d,)`` vector was given."""
+    """``W`` as a ``(n, d)`` batch, and whether a single ``(d,)`` vector was given.
+
+    Args:
+        W: ``(d,)`` weights or a batch ``(n, d)``.
+        n_features: The feature dimension d, a positive int.
+
+    Raises:
+        TypeError: If ``W`` is not an array of real numbers.
+        ValueError: If ``n_features`` is not a positive int, or ``W`` has the wrong rank,
+            a width other than ``n_features`` or an entry that is not finite.
+    """
+    if type(n_features) is not int or n_features < 1:  # the common case costs one test
+        n_features = check_positive_int(n_features, "n_features")
     weights = as_float_array(W, "W", ndim=(1, 2))
     if weights.shape[-1] != n_features:
         raise ValueError(
-            f"W: expected {n_features} weights per row (the feedback's features), got shape "
-            f"{weights.shape}"
+            f"W: expected {n_features} weights per row (n_features, the feedback's features), "
+            f"got shape {weights.shape}"
         )
     return np.atleast_2d(weights), weights.ndim == 1
 
@@ -51,6 +63,8 @@ def log_softmax_choice(utilities, chosen) -> np.ndarray:
     _, m, K = array.shape
     if K == 0:
         raise ValueError(f"utilities: expected at least one option, got shape {array.shape}")
+    if chosen is None:
+        raise ValueError(f"chosen: expected {m} integer option indices, got None")
     return _log_softmax_choice(array, as_chosen(chosen, m, K))
 
 

@@ -19,7 +19,7 @@ from scipy.special import logsumexp
 from rewardlearn._validation import as_float_array
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.feedback._checks import check_mdp, check_rationality
+from rewardlearn.feedback._checks import check_mdp, check_rationality, reward_range
 from rewardlearn.feedback.base import Feedback, as_weights
 from rewardlearn.planning import soft_value_iteration, value_iteration
 from rewardlearn.planning._arrays import resolve_horizon, unambiguous_batch
@@ -62,7 +62,8 @@ def boltzmann_log_likelihood(Q: np.ndarray, counts: np.ndarray, beta: float) -> 
 
     Raises:
         TypeError: If ``Q`` or ``counts`` is not an array of numbers.
-        ValueError: If the shapes do not match or an entry is not finite.
+        ValueError: If the shapes do not match, an entry is not finite or a count is
+            negative.
     """
     if not (isinstance(Q, np.ndarray) and Q.ndim == 3 and Q.dtype.kind == "f"):
         Q = as_float_array(Q, "Q", ndim=3)
@@ -71,17 +72,25 @@ def boltzmann_log_likelihood(Q: np.ndarray, counts: np.ndarray, beta: float) -> 
     if counts.shape != Q.shape[1:]:
         raise ValueError(f"counts: expected shape {Q.shape[1:]} to match Q, got {counts.shape}")
     beta = check_rationality(beta)
+    if not np.all(counts >= 0):  # False for NaN as well as for negative counts
+        bad = tuple(int(i) for i in np.argwhere(~(counts >= 0))[0])
+        raise ValueError(
+            f"counts: expected non-negative finite counts, got {counts[bad]} at index {bad}"
+        )
     visited = counts.sum(axis=1) > 0
-    scaled = beta * Q[:, visited, :]
-    log_normaliser = logsumexp(scaled, axis=2)  # (n, S_visited)
     c = counts[visited]
-    total = np.einsum("nsa,sa->n", scaled, c) - log_normaliser @ c.sum(axis=1)
+    with np.errstate(over="ignore", invalid="ignore"):
+        # over every state, so that NaN or inf anywhere in Q leaves the total non-finite
+        linear = np.einsum("nsa,sa->n", Q, counts)
+        log_normaliser = logsumexp(beta * Q[:, visited, :], axis=2)  # (n, S_visited)
+        total = beta * linear - log_normaliser @ c.sum(axis=1)
     if not np.all(np.isfinite(total)):  # checked on the result: Q is large, total is (n,)
         as_float_array(counts, "counts")
         as_float_array(Q, "Q")
-        raise ValueError("beta: the scaled values overflow; expected a smaller rationality")
-    if np.any(counts < 0):
-        raise ValueError("counts: expected non-negative counts")
+        raise ValueError(
+            "beta: beta * Q overflows the floating-point range; expected smaller values of Q "
+            "or a smaller rationality"
+        )
     return total
 
 
@@ -132,7 +141,8 @@ class Demonstration(_DemonstrationBase):
         p = self.pairs
         if len(rewards) == 0:  # an empty batch of weights: nothing to plan
             return np.zeros((0, len(p.states), self.mdp.n_actions))
-        soft = soft_value_iteration(self.mdp, rewards, horizon=self.horizon, tol=1e-10)
+        with reward_range("W"):  # the rewards are beta w . phi
+            soft = soft_value_iteration(self.mdp, rewards, horizon=self.horizon, tol=1e-10)
         log_policy = soft.Q - soft.V[..., None]
         if self.horizon is None:
             return log_policy[:, p.states, :]
@@ -176,7 +186,8 @@ class StateActionDemonstration(_DemonstrationBase):
         rewards, _ = self._rewards(W)
         if len(rewards) == 0:  # an empty batch of weights: nothing to plan
             return np.zeros((0, len(self.pairs.states), self.mdp.n_actions))
-        Q = value_iteration(self.mdp, rewards, tol=self.tol).Q
+        with reward_range("W"):  # the rewards are beta w . phi
+            Q = value_iteration(self.mdp, rewards, tol=self.tol).Q
         scaled = Q[:, self.pairs.states, :]  # rewards already carry beta
         return scaled - logsumexp(scaled, axis=2, keepdims=True)
 
@@ -185,6 +196,7 @@ class StateActionDemonstration(_DemonstrationBase):
         rewards, single = self._rewards(W)
         if len(rewards) == 0:
             return np.zeros(0)
-        Q = value_iteration(self.mdp, rewards, tol=self.tol).Q
+        with reward_range("W"):
+            Q = value_iteration(self.mdp, rewards, tol=self.tol).Q
         total = boltzmann_log_likelihood(Q, self.counts, 1.0)
         return float(total[0]) if single else total

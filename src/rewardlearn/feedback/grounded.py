@@ -43,6 +43,7 @@ from rewardlearn.feedback._checks import (
     check_rationality,
     check_rows,
     feature_rows,
+    reward_range,
 )
 from rewardlearn.feedback.base import Feedback, as_weights
 from rewardlearn.feedback.choices import Choice
@@ -298,7 +299,8 @@ class InitialState(Feedback):
         weights, _ = as_weights(W, self.n_features)
         if len(weights) == 0:  # an empty batch of weights: nothing to plan
             return np.zeros((0, self.n_answers, len(self.candidates)))
-        V = value_iteration(self.mdp, unambiguous_batch(self.mdp, self.mdp.reward(weights))).V
+        with reward_range("W"):
+            V = value_iteration(self.mdp, unambiguous_batch(self.mdp, self.mdp.reward(weights))).V
         scores = log_softmax(self.beta * V[:, self.candidates], axis=1)
         return np.broadcast_to(
             scores[:, None, :], (len(weights), self.n_answers, len(self.candidates))
@@ -336,7 +338,8 @@ class ProxyReward(_GroundedChoice):
             )
         chosen = check_index(chosen, "chosen", len(candidates), "a proxy index")
         rewards = unambiguous_batch(mdp, mdp.reward(candidates))
-        policies = value_iteration(mdp, rewards).policy  # (K, [H,] S, A)
+        with reward_range("proxies"):
+            policies = value_iteration(mdp, rewards).policy  # (K, [H,] S, A)
         options = feature_expectations(mdp, policies)  # (K, d)
         self.proxies = candidates
         self.choice = Choice(options[None], [chosen], beta=beta)
@@ -380,7 +383,8 @@ class Critique(Feedback):
         weights, _ = as_weights(W, self.n_features)
         if len(weights) == 0:  # an empty batch of weights: nothing to plan
             return np.zeros((0, self.n_answers, 2))
-        Q = value_iteration(self.mdp, unambiguous_batch(self.mdp, self.mdp.reward(weights))).Q
+        with reward_range("W"):
+            Q = value_iteration(self.mdp, unambiguous_batch(self.mdp, self.mdp.reward(weights))).Q
         log_policy = log_softmax(self.beta * Q, axis=2)[:, self.states, self.actions]
         log_bad = np.log1p(-np.minimum(np.exp(log_policy), 1 - 1e-16))
         return np.stack([log_policy, log_bad], axis=-1)
