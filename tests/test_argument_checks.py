@@ -308,7 +308,7 @@ ESTIMATOR_SETTINGS = [
     (algorithms.Apprenticeship, {"epsilon": 0.0}, "epsilon"),
     (algorithms.Apprenticeship, {"epsilon": np.nan}, "epsilon"),
     (algorithms.Apprenticeship, {"max_iter": 0}, "max_iter"),
-    (algorithms.Apprenticeship, {"random_state": "seed"}, "rng"),
+    (algorithms.Apprenticeship, {"random_state": "seed"}, "random_state"),
     (algorithms.BayesianIRL, {"proposal": "policy_walk", "bound": np.inf}, "bound"),
     (algorithms.BayesianIRL, {"burn_in": 2.5}, "burn_in"),
     (algorithms.BayesianIRL, {"target_acceptance": 1.5}, "target_acceptance"),

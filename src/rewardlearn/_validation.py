@@ -84,18 +84,45 @@ def check_distribution(p: np.ndarray, name: str, *, atol: float = PROBABILITY_AT
         raise ValueError(f"{name}: probabilities must sum to 1 (tolerance {atol:g}), got {total!r}")
 
 
-def as_rng(rng) -> np.random.Generator:
-    """Turn ``rng`` (None, an int seed, a SeedSequence or a Generator) into a Generator."""
+def check_row_distributions(p: np.ndarray, name: str, *, atol: float = PROBABILITY_ATOL) -> None:
+    """Check that every row (last axis) of ``p`` is non-negative and sums to 1 within ``atol``."""
+    if np.any(p < 0):
+        where = tuple(int(i) for i in np.argwhere(p < 0)[0])
+        raise ValueError(f"{name}: probabilities must be non-negative, found {p[where]} at {where}")
+    totals = p.sum(axis=-1)
+    off = np.abs(totals - 1.0) > atol
+    if np.any(off):
+        where = tuple(int(i) for i in np.argwhere(off)[0])
+        raise ValueError(
+            f"{name}: each row's probabilities must sum to 1 (tolerance {atol:g}), found "
+            f"{float(totals[where])!r} at row {where}"
+        )
+
+
+def as_rng(rng, name: str = "rng") -> np.random.Generator:
+    """Turn ``rng`` (None, an int seed, a SeedSequence or a Generator) into a Generator.
+
+    Args:
+        rng: The seed or generator.
+        name: Argument name used in error messages (``"random_state"`` for estimators).
+
+    Returns:
+        A ``numpy.random.Generator`` (``rng`` itself if it is one).
+
+    Raises:
+        TypeError: If ``rng`` is of another type (bools, strings and floats included).
+        ValueError: If an int seed is negative.
+    """
     if isinstance(rng, np.random.Generator):
         return rng
     if rng is None or isinstance(rng, np.random.SeedSequence):
         return np.random.default_rng(rng)
-    if isinstance(rng, (int, np.integer)) and not isinstance(rng, bool):
+    if isinstance(rng, (int, np.integer)) and not isinstance(rng, (bool, np.bool_)):
         if rng < 0:
-            raise ValueError(f"rng: expected a non-negative int seed, got {rng}")
+            raise ValueError(f"{name}: expected a non-negative int seed, got {rng}")
         return np.random.default_rng(rng)
     raise TypeError(
-        f"rng: expected None, an int seed or a numpy.random.Generator, got {type(rng).__name__}"
+        f"{name}: expected None, an int seed or a numpy.random.Generator, got {type(rng).__name__}"
     )
 
 
@@ -121,6 +148,44 @@ def check_nonnegative_int(value, name: str) -> int:
     if not _is_int(value) or value < 0:
         raise ValueError(f"{name}: expected a non-negative integer, got {value!r}")
     return int(value)
+
+
+MAX_ELEMENTS = 2**30
+"""Most entries of one array built from size arguments (8 GiB of float64).
+
+Sizes (numbers of states, samples, steps) whose arrays would pass this are refused by name,
+rather than left to fail inside numpy with an overflow or a message naming nothing."""
+
+
+def check_size(value, name: str, *, per_unit: int = 1, limit: int = MAX_ELEMENTS) -> int:
+    """``value`` as a positive int small enough that ``value * per_unit <= limit``.
+
+    Args:
+        value: The size argument (a number of states, steps, samples...).
+        name: Argument name used in error messages.
+        per_unit: Entries each unit of ``value`` adds to the largest array it sizes (the
+            product of the other dimensions of that array).
+        limit: Most entries allowed, :data:`MAX_ELEMENTS` by default.
+
+    Returns:
+        ``value`` as an int.
+
+    Raises:
+        ValueError: If ``value`` is not a positive integer or exceeds the bound.
+    """
+    number = check_positive_int(value, name)
+    most = max(limit // max(int(per_unit), 1), 1)
+    if number > most:
+        raise ValueError(
+            f"{name}: expected a positive integer at most {most} (so that arrays stay within "
+            f"{limit} entries), got {value!r}"
+        )
+    return number
+
+
+def check_optional_size(value, name: str, *, per_unit: int = 1) -> int | None:
+    """None, or ``value`` checked by :func:`check_size`."""
+    return None if value is None else check_size(value, name, per_unit=per_unit)
 
 
 def check_optional_positive_int(value, name: str) -> int | None:

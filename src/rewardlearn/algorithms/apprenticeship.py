@@ -116,7 +116,7 @@ class Apprenticeship(EstimatorMixin):
         check_choice(self.method, "method", METHODS)
         epsilon = check_positive(self.epsilon, "epsilon", "margin")
         max_iter = check_positive_int(self.max_iter, "max_iter")
-        rng = as_rng(self.random_state)
+        rng = as_rng(self.random_state, "random_state")
         check_tabular_mdp(mdp)
         pairs = demonstration_pairs(mdp, demonstrations)
         horizon, starts = pairs.horizon, pairs.start_distribution(mdp.n_states)

@@ -21,6 +21,7 @@ from rewardlearn._validation import (
     check_choice,
     check_nonnegative_int,
     check_positive_int,
+    check_size,
     check_tabular_mdp,
     check_tol,
 )
@@ -108,8 +109,9 @@ class BayesianIRL(EstimatorMixin):
     def _check(self) -> None:
         check_positive(self.beta, "beta")
         check_positive(self.step_size, "step_size")
-        for name in ("n_samples", "thin", "n_chains"):
-            check_positive_int(getattr(self, name), name)
+        chains = check_size(self.n_chains, "n_chains")
+        check_size(self.n_samples, "n_samples", per_unit=chains)  # draws are (chains, samples)
+        check_positive_int(self.thin, "thin")
         check_nonnegative_int(self.burn_in, "burn_in")
         check_choice(self.proposal, "proposal", PROPOSALS)
         check_choice(self.reward, "reward", ("linear", "tabular"))
@@ -119,7 +121,7 @@ class BayesianIRL(EstimatorMixin):
         check_positive(self.bound, "bound", "finite box half-width")
         check_tol(self.tol)
         check_bool(self.warm_start, "warm_start")
-        as_rng(self.random_state)  # the type is checked here; the stream is drawn in fit
+        as_rng(self.random_state, "random_state")  # checked here; the stream is drawn in fit
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> BayesianIRL:
         """Sample the posterior over reward weights; returns self."""
@@ -130,7 +132,7 @@ class BayesianIRL(EstimatorMixin):
                 "mdp: BayesianIRL works on discounted infinite-horizon MDPs; this one has a "
                 "horizon (use mdp.replace(horizon=None) with gamma < 1)"
             )
-        rng = as_rng(self.random_state)
+        rng = as_rng(self.random_state, "random_state")
         counts = action_counts(mdp, demonstrations)
         phi = reward_features(mdp, self.reward)
         d = phi.shape[-1]

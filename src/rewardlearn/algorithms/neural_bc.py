@@ -98,7 +98,7 @@ class NeuralBehavioralCloning(EstimatorMixin):
         batch_size = check_positive_int(self.batch_size, "batch_size")
         hidden = check_positive_ints(self.hidden, "hidden")
         weight_decay = check_nonnegative(self.weight_decay, "weight_decay")
-        rng = as_rng(self.random_state)
+        rng = as_rng(self.random_state, "random_state")
         if not hasattr(env, "action_space"):
             raise TypeError(f"env: expected an environment with an action_space, got {env!r}")
         demonstrations = _check_demonstrations(demonstrations)

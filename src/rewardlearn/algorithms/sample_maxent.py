@@ -131,7 +131,7 @@ class SampleMaxEntIRL(EstimatorMixin):
         lr, policy_lr = check_positive(self.lr, "lr"), check_positive(self.policy_lr, "policy_lr")
         discount = check_unit_interval(self.discount, "discount")
         l2 = check_nonnegative(self.l2, "l2", "prior strength")
-        rng = as_rng(self.random_state)
+        rng = as_rng(self.random_state, "random_state")
         n_obs = getattr(getattr(env, "observation_space", None), "n", None)
         n_actions = getattr(getattr(env, "action_space", None), "n", None)
         if n_obs is None or n_actions is None:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int, check_tabular_mdp
+from rewardlearn._validation import as_rng, check_size, check_tabular_mdp
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, reward_table
@@ -99,10 +99,11 @@ def rollouts(
         ``n`` :class:`Trajectory` objects.
     """
     check_tabular_mdp(mdp)
-    n = check_positive_int(n, "n")
+    n = check_size(n, "n")
     H = resolve_horizon(mdp, horizon)
     if H is None:
         raise ValueError("horizon: the MDP has no horizon, so rollouts needs one")
+    check_size(H, "horizon", per_unit=n)  # the episodes are recorded as (n, H) arrays
     pi, batched = policy_to_internal(mdp, policy, H)
     if batched:
         raise ValueError("policy: expected one policy (S, A) or (H, S, A), not a batch")

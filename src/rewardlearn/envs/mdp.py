@@ -12,6 +12,7 @@ from rewardlearn._validation import (
     as_float_array,
     check_distribution,
     check_finite,
+    check_optional_size,
     check_positive_int,
 )
 
@@ -62,7 +63,9 @@ class TabularMDP:
     ) -> None:
         self.transitions, self.n_states, self.n_actions = _as_transition_matrix(transitions)
         self.features = _as_features(features, self.n_states, self.n_actions).copy()
-        self.horizon = None if horizon is None else check_positive_int(horizon, "horizon")
+        self.horizon = check_optional_size(
+            horizon, "horizon", per_unit=self.n_states * self.n_actions
+        )
         self.gamma = _as_gamma(gamma, finite_horizon=self.horizon is not None)
         self.initial = _as_initial(initial, self.n_states)
         self.terminal = _as_terminal(terminal, self.n_states)

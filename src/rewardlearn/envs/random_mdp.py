@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import as_rng, check_size
 from rewardlearn.envs.mdp import TabularMDP
 
 __all__ = ["random_mdp"]
@@ -58,14 +58,14 @@ def random_mdp(
     Returns:
         A :class:`TabularMDP` with ``true_weights`` set.
     """
-    n_states = check_positive_int(n_states, "n_states")
-    n_actions = check_positive_int(n_actions, "n_actions")
-    n_features = check_positive_int(n_features, "n_features")
-    branching = check_positive_int(branching, "branching")
+    n_states = check_size(n_states, "n_states")
+    n_actions = check_size(n_actions, "n_actions", per_unit=n_states)
+    n_features = check_size(n_features, "n_features", per_unit=n_states)  # features (S, d)
+    n_rows = n_states * n_actions
+    branching = check_size(branching, "branching", per_unit=n_rows)  # successors (S * A, b)
     if branching > n_states:
         raise ValueError(f"branching: expected at most n_states = {n_states}, got {branching}")
     generator = as_rng(rng)
-    n_rows = n_states * n_actions
     successors = _distinct_successors(n_rows, n_states, branching, generator)
     probabilities = generator.dirichlet(np.ones(branching), size=n_rows)
     transitions = sp.csr_array(

@@ -12,21 +12,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from rewardlearn._validation import PROBABILITY_ATOL, as_float_array, check_positive_int
+from rewardlearn._validation import PROBABILITY_ATOL, as_float_array, check_size
 from rewardlearn.envs.mdp import TabularMDP
 
 
-def reward_to_internal(mdp: TabularMDP, reward) -> tuple[np.ndarray, bool]:
+def reward_to_internal(mdp: TabularMDP, reward, name: str = "reward") -> tuple[np.ndarray, bool]:
     """Bring a reward into the internal ``(A or 1, S, n)`` layout.
 
     Accepted shapes: ``(S,)``, ``(S, A)``, ``(n, S)`` and ``(n, S, A)``. A 2-D array of shape
     ``(S, A)`` is read as one state-action reward (this decides the ambiguous case S = A = n).
+    Errors name the argument ``name``.
 
     Returns:
         The reward as a C-contiguous float array and whether the input had a batch axis.
     """
     S, A = mdp.n_states, mdp.n_actions
-    R = as_float_array(reward, "reward", ndim=(1, 2, 3))
+    R = as_float_array(reward, name, ndim=(1, 2, 3))
     if R.shape == (S,):
         return R.reshape(1, S, 1), False
     if R.shape == (S, A):
@@ -36,7 +37,7 @@ def reward_to_internal(mdp: TabularMDP, reward) -> tuple[np.ndarray, bool]:
     if R.ndim == 3 and R.shape[1:] == (S, A):
         return np.ascontiguousarray(R.transpose(2, 1, 0)), True
     raise ValueError(
-        f"reward: expected shape (S,), (S, A), (n, S) or (n, S, A) with S = {S} and A = {A}, "
+        f"{name}: expected shape (S,), (S, A), (n, S) or (n, S, A) with S = {S} and A = {A}, "
         f"got {R.shape}"
     )
 
@@ -62,11 +63,21 @@ def effective_steps(mdp: TabularMDP, H: int | None) -> float:
     return discounted if H is None else min(float(H), discounted)
 
 
-def check_value_range(mdp: TabularMDP, R: np.ndarray, H: int | None, beta: float | None = None):
+def check_value_range(
+    mdp: TabularMDP,
+    R: np.ndarray,
+    H: int | None,
+    beta: float | None = None,
+    *,
+    name: str | None = None,
+    advice: str = "rescale the reward",
+):
     """Raise if values of rewards ``R`` (soft values, given ``beta``) could overflow float64.
 
     Values are bounded by ``max |R|`` times :func:`effective_steps`, plus ``log(A) / beta``
-    per step for soft values, which are also computed scaled by ``beta``.
+    per step for soft values, which are also computed scaled by ``beta``. A NaN in ``R``
+    fails the test too. The message names ``name`` (by default the reward, and ``beta``)
+    and ends with ``advice``.
     """
     if H is None and mdp.gamma >= 1.0:
         return  # the planner refuses this case itself
@@ -77,10 +88,10 @@ def check_value_range(mdp: TabularMDP, R: np.ndarray, H: int | None, beta: float
         entropy = np.log(mdp.n_actions) * steps
         bound = max(bound + entropy / beta, beta * bound + entropy)
     if not bound <= VALUE_LIMIT:
-        what = "reward, beta" if beta is not None else "reward"
+        what = name or ("reward, beta" if beta is not None else "reward")
         raise ValueError(
-            f"{what}: values could reach {bound:.3g}, beyond the floating-point range; rescale "
-            f"the reward (largest magnitude {peak:.3g})"
+            f"{what}: values could reach {bound:.3g}, beyond the floating-point range; "
+            f"{advice} (largest reward magnitude {peak:.3g})"
         )
 
 
@@ -157,10 +168,14 @@ def to_public(array: np.ndarray, batched: bool, *, actions: bool = False) -> np.
 
 
 def resolve_horizon(mdp: TabularMDP, horizon: int | None) -> int | None:
-    """The horizon a planner should use: the argument if given, else the MDP's."""
+    """The horizon a planner should use: the argument if given, else the MDP's.
+
+    A horizon is refused (naming ``horizon``) when its time-indexed ``(H, S, A)`` arrays
+    would pass :data:`rewardlearn._validation.MAX_ELEMENTS` entries.
+    """
     if horizon is None:
         return mdp.horizon
-    return check_positive_int(horizon, "horizon")
+    return check_size(horizon, "horizon", per_unit=mdp.n_states * mdp.n_actions)
 
 
 def discounted_backup_matrix(mdp: TabularMDP, gamma: float | None = None):
@@ -234,8 +249,8 @@ def column_chunks(n: int, row_size: int) -> list[slice]:
     return [slice(start, min(start + width, n)) for start in range(0, n, width)]
 
 
-def reward_table(mdp: TabularMDP, reward) -> tuple[np.ndarray, bool]:
+def reward_table(mdp: TabularMDP, reward, name: str = "reward") -> tuple[np.ndarray, bool]:
     """Any accepted reward as a ``(S, A, n)`` table (state rewards repeated over actions)."""
-    R, batched = reward_to_internal(mdp, reward)
+    R, batched = reward_to_internal(mdp, reward, name)
     table = np.broadcast_to(R, (mdp.n_actions, mdp.n_states, R.shape[-1])).transpose(1, 0, 2)
     return table, batched
