@@ -10,7 +10,7 @@ import scipy.sparse as sp
 from rewardlearn._validation import (
     as_float_array,
     as_rng,
-    check_positive_int,
+    check_size,
     check_unit_interval,
 )
 from rewardlearn.envs.mdp import TabularMDP
@@ -28,6 +28,16 @@ ACTION_NAMES = ("up", "down", "left", "right", "stay")
 """Actions of every grid world, in index order."""
 
 _MOVES = np.array([(-1, 0), (1, 0), (0, -1), (0, 1), (0, 0)])
+
+_CELL_ENTRIES = len(_MOVES) * (len(_MOVES) + 1)
+"""Entries per cell of the work arrays that :func:`grid_transitions` builds."""
+
+
+def _grid_sides(rows, cols, name_rows: str, name_cols: str) -> tuple[int, int]:
+    """Grid sides as ints, refused by name when the grid's arrays would be too large."""
+    rows = check_size(rows, name_rows, per_unit=_CELL_ENTRIES)
+    return rows, check_size(cols, name_cols, per_unit=_CELL_ENTRIES * rows)
+
 
 DEFAULT_LAVA_LAYOUT = (
     "........",
@@ -55,8 +65,7 @@ def grid_transitions(rows: int, cols: int, slip: float = 0.0) -> sp.csr_array:
     Returns:
         CSR array of shape ``(S * 5, S)`` with ``S = rows * cols``.
     """
-    rows = check_positive_int(rows, "rows")
-    cols = check_positive_int(cols, "cols")
+    rows, cols = _grid_sides(rows, cols, "rows", "cols")
     slip = check_unit_interval(slip, "slip", "probability")
     n_states, n_actions = rows * cols, len(_MOVES)
     r, c = np.divmod(np.arange(n_states), cols)
@@ -106,12 +115,11 @@ def _cell_index(cell, rows: int, cols: int, name: str) -> int:
 
 def _grid_size(size) -> tuple[int, int]:
     if _is_index(size):
-        n = check_positive_int(size, "size")
-        return n, n
+        return _grid_sides(size, size, "size", "size")
     if isinstance(size, (str, bytes)) or not hasattr(size, "__len__") or len(size) != 2:
         raise ValueError(f"size: expected a side length or (rows, cols), got {size!r}")
     rows, cols = size
-    return check_positive_int(rows, "size"), check_positive_int(cols, "size")
+    return _grid_sides(rows, cols, "size", "size")
 
 
 def feature_gridworld(
@@ -144,11 +152,12 @@ def feature_gridworld(
         A :class:`TabularMDP` with ``grid_shape`` and ``true_weights`` set.
     """
     rows, cols = _grid_size(size)
-    k = check_positive_int(n_features, "n_features")
-    generator = as_rng(rng)
     n_states = rows * cols
+    k = check_size(n_features, "n_features", per_unit=n_states)  # features are (S, k)
+    generator = as_rng(rng)
     colours = generator.integers(k, size=n_states)
-    features = np.eye(k)[colours]
+    features = np.zeros((n_states, k))
+    features[np.arange(n_states), colours] = 1.0
     weights = generator.normal(size=k)
     weights /= np.linalg.norm(weights)
     if isinstance(terminals, (str, bytes)) or not hasattr(terminals, "__iter__"):
@@ -288,13 +297,14 @@ def lava_world(
         A :class:`TabularMDP` with ``grid_shape`` and ``true_weights`` set.
     """
     w = as_float_array(weights, "weights", ndim=1)
-    norm = np.linalg.norm(w)
-    if norm == 0:
+    peak = float(np.max(np.abs(w), initial=0.0))
+    if peak == 0:
         raise ValueError("weights: expected a non-zero weight vector")
+    w = w / peak  # entries in [-1, 1] first, so that the norm cannot overflow
     return gridworld_from_layout(
         layout,
         {".": 0, "S": 0, "L": 1, "G": 2},
-        w / norm,
+        w / np.linalg.norm(w),
         terminal_symbols="G",
         start_symbol="S",
         slip=slip,
