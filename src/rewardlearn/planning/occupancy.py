@@ -10,6 +10,7 @@ import scipy.sparse as sp
 from rewardlearn._validation import (
     as_float_array,
     check_choice,
+    check_distribution,
     check_tabular_mdp,
     check_tol,
     check_unit_interval,
@@ -66,13 +67,42 @@ def occupancy(
         discount: Weight of step t is ``discount**t``; defaults to ``mdp.gamma``.
         tol: Stopping threshold of the iterative solver (infinite horizon).
         method: ``"iterative"`` or ``"direct"`` (infinite horizon).
-        initial: Start measure ``(S,)`` replacing ``mdp.initial``; it may be any finite
-            signed measure (as in the adjoint computation of MaxEnt IRL gradients). With a
-            finite horizon it may also be ``(H, S)``: mass entering at each step t, weighted
-            like the rest by ``discount**t``.
+        initial: Start measure ``(S,)`` replacing ``mdp.initial``: finite and non-negative
+            (a distribution, or any mass: visitation scales with it). With a finite horizon
+            it may also be ``(H, S)``: mass entering at each step t, weighted like the rest
+            by ``discount**t``.
 
     Returns:
         An :class:`Occupancy`.
+    """
+    if initial is not None:
+        start = as_float_array(initial, "initial", ndim=(1, 2))
+        if np.any(start < 0):
+            where = tuple(int(i) for i in np.argwhere(start < 0)[0])
+            raise ValueError(
+                f"initial: a start measure must be non-negative, found {start[where]} at {where}"
+            )
+        initial = start
+    return signed_occupancy(
+        mdp, policy, horizon=horizon, discount=discount, tol=tol, method=method, initial=initial
+    )
+
+
+def signed_occupancy(
+    mdp: TabularMDP,
+    policy,
+    *,
+    horizon: int | None = None,
+    discount: float | None = None,
+    tol: float = 1e-12,
+    method: str = "iterative",
+    initial=None,
+) -> Occupancy:
+    """:func:`occupancy` from any finite signed start measure ``initial``.
+
+    Visitation is linear in the start measure, so a signed one is meaningful: the adjoint
+    computation of MaxEnt IRL gradients starts from one. Arguments are as for
+    :func:`occupancy`.
     """
     check_tabular_mdp(mdp)
     tol = check_tol(tol)
@@ -80,15 +110,15 @@ def occupancy(
     H = resolve_horizon(mdp, horizon)
     pi, batched = policy_to_internal(mdp, policy, H)
     gamma = mdp.gamma if discount is None else check_unit_interval(discount, "discount")
+    if H is None and gamma >= 1.0:
+        raise ValueError("discount: an infinite-horizon occupancy needs a discount below 1")
     start = _start_measure(mdp, initial, H)
-    steps = float(H) if H is not None else (np.inf if gamma >= 1.0 else 1.0 / (1.0 - gamma))
+    steps = float(H) if H is not None else 1.0 / (1.0 - gamma)
     if not np.abs(start).sum() * steps <= VALUE_LIMIT:
         raise ValueError("initial: the start measure is too large for its visitation to be finite")
     if H is not None:
         state, state_action = _forward_pass(mdp, pi, H, gamma, start)
         return Occupancy(to_public(state, batched), to_public(state_action, batched, actions=True))
-    if gamma >= 1.0:
-        raise ValueError("discount: an infinite-horizon occupancy needs a discount below 1")
     S, n = mdp.n_states, pi.shape[-1]
     M_transposed = sp.csr_array(policy_transitions(mdp, pi).T)
     rhs = np.tile(start[0], n)
@@ -153,7 +183,10 @@ def feature_expectations(
         policy: A policy as for :func:`occupancy`, or an :class:`Occupancy` already computed.
         horizon: Finite horizon; defaults to ``mdp.horizon``.
         discount: Defaults to ``mdp.gamma``.
-        initial: Start distribution replacing ``mdp.initial`` (see :func:`occupancy`).
+        initial: Start distribution replacing ``mdp.initial``: ``(S,)``, or ``(H, S)`` for
+            mass entering at each step (see :func:`occupancy`); non-negative, summing to 1
+            in all. Unlike :func:`occupancy`, signed measures are refused: feature
+            expectations are those of a policy started somewhere.
 
     Returns:
         ``(d,)``, or ``(n, d)`` for a batch of policies.
@@ -178,7 +211,15 @@ def feature_expectations(
                 f"{occ.state_action.shape[:-1]} to match state_action"
             )
     else:
+        if initial is not None:
+            _check_start_distribution(initial)
         occ = occupancy(mdp, policy, horizon=horizon, discount=discount, initial=initial)
     if mdp.state_action_features:
         return np.tensordot(occ.state_action, mdp.features, axes=([-2, -1], [0, 1]))
     return occ.state @ mdp.features
+
+
+def _check_start_distribution(initial) -> None:
+    """Refuse a start ``(S,)`` or ``(H, S)`` that is not a probability distribution in all."""
+    start = as_float_array(initial, "initial", ndim=(1, 2))
+    check_distribution(start.ravel(), "initial")
