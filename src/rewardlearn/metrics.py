@@ -21,7 +21,12 @@ from rewardlearn._validation import (
 )
 from rewardlearn.data.trajectory import Trajectory, trajectory_returns
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, to_public
+from rewardlearn.planning._arrays import (
+    policy_to_internal,
+    resolve_horizon,
+    reward_table,
+    to_public,
+)
 from rewardlearn.planning.evaluation import batch_size, policy_evaluation
 from rewardlearn.planning.value_iteration import default_tie_tol, value_iteration
 
@@ -209,10 +214,17 @@ def alignment(weights, reference):
         raise ValueError(
             f"weights: expected {ref.shape[0]} entries to match reference, got {w.shape}"
         )
+    w, ref = _peak_scaled(w), _peak_scaled(ref)  # entries in [-1, 1]: no norm can overflow
     norms = np.linalg.norm(w, axis=-1) * np.linalg.norm(ref)
     if np.any(norms == 0):
         raise ValueError("weights, reference: the cosine of a zero vector is undefined")
-    return (w @ ref) / norms
+    return np.clip((w @ ref) / norms, -1.0, 1.0)
+
+
+def _peak_scaled(x: np.ndarray) -> np.ndarray:
+    """``x`` with each vector (last axis) divided by its largest magnitude (zeros kept)."""
+    peak = np.max(np.abs(x), axis=-1, keepdims=True)
+    return x / np.where(peak > 0, peak, 1.0)
 
 
 def return_correlation(
@@ -249,9 +261,12 @@ def return_correlation(
     learned = trajectory_returns(mdp, trajectories, reward, discount=discount)
     batched = learned.ndim == 2
     learned = np.atleast_2d(learned)
-    truth = trajectory_returns(mdp, trajectories, reference_reward, discount=discount)
-    if truth.ndim != 1:
+    reference, reference_batched = reward_table(mdp, reference_reward, name="reference_reward")
+    if reference_batched:
         raise ValueError("reference_reward: expected a single reward, not a batch")
+    truth = trajectory_returns(mdp, trajectories, reference[..., 0], discount=discount)
+    # correlations ignore scale: dividing by the largest return keeps every norm finite
+    learned, truth = _peak_scaled(learned), _peak_scaled(truth)
     if method == "spearman":
         import scipy.stats  # loaded on demand: it is slow to import
 
