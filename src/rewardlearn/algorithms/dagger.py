@@ -13,10 +13,12 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from rewardlearn._validation import (
+    PROBABILITY_ATOL,
     as_float_array,
     as_rng,
     check_nonnegative,
     check_positive_int,
+    check_row_distributions,
     check_tabular_mdp,
     check_unit_interval,
 )
@@ -43,6 +45,7 @@ def _as_expert(expert, mdp: TabularMDP) -> Expert:
             f"expert: expected a callable or a policy of shape ({mdp.n_states}, "
             f"{mdp.n_actions}), got {policy.shape}"
         )
+    check_row_distributions(policy, "expert", atol=10 * PROBABILITY_ATOL)
     return lambda states: policy[states].argmax(axis=1)
 
 
@@ -112,7 +115,7 @@ class DAgger(EstimatorMixin):
         H = resolve_horizon(mdp, self.horizon)
         if H is None:
             raise ValueError("horizon: the MDP has no horizon, so DAgger needs one")
-        rng = as_rng(self.random_state)
+        rng = as_rng(self.random_state, "random_state")
         S, A = mdp.n_states, mdp.n_actions
         seeded = demonstrations is not None and not (
             isinstance(demonstrations, (list, tuple)) and len(demonstrations) == 0

@@ -30,7 +30,7 @@ from rewardlearn.algorithms.maxent import _adjoint_start, _check_horizon, reward
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.planning import value_iteration
-from rewardlearn.planning._arrays import resolve_horizon
+from rewardlearn.planning._arrays import check_value_range, resolve_horizon
 
 __all__ = ["DeepMaxEntIRL", "mlp"]
 
@@ -128,8 +128,9 @@ class DeepMaxEntIRL(EstimatorMixin):
         optimiser = torch.optim.Adam(network.parameters(), lr=lr, weight_decay=weight_decay)
         features = torch.as_tensor(mdp.features)
         history, V = [], None
-        for _ in range(max_iter):
+        for step in range(max_iter):
             reward = network(features)[:, 0]
+            _check_outputs(mdp, reward.detach().numpy(), H, step)
             value, by_reward, soft = reward_gradient(
                 mdp, pairs, reward.detach().numpy(), H, start, V0=V
             )
@@ -141,8 +142,23 @@ class DeepMaxEntIRL(EstimatorMixin):
             optimiser.step()
         with torch.no_grad():
             self.reward_ = network(features)[:, 0].numpy().copy()
+        _check_outputs(mdp, self.reward_, H, max_iter)
         self.network_ = network
         self.log_likelihood_ = np.array(history)
         self.soft_policy_ = reward_gradient(mdp, pairs, self.reward_, H, start)[2].policy
         self.policy_ = value_iteration(mdp, self.reward_, horizon=H).policy
         return self
+
+
+def _check_outputs(mdp: TabularMDP, reward: np.ndarray, H: int | None, step: int) -> None:
+    """Refuse network outputs (NaN included) whose soft values would overflow float64.
+
+    Before the first step the network is as initialised, so only the features can be at
+    fault; after it, the optimiser's steps are.
+    """
+    if step == 0:
+        name, advice = "mdp", "the features are too large for the network; rescale them"
+    else:
+        name = "lr, weight_decay"
+        advice = f"training diverged within {step} steps; use a smaller lr"
+    check_value_range(mdp, reward, H, beta=1.0, name=name, advice=advice)

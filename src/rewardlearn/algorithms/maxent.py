@@ -30,8 +30,9 @@ from rewardlearn.algorithms._base import (
 from rewardlearn.algorithms._optimise import check_settings, maximise
 from rewardlearn.data.trajectory import Pairs, Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning import occupancy, soft_value_iteration, value_iteration
-from rewardlearn.planning._arrays import resolve_horizon
+from rewardlearn.planning import soft_value_iteration, value_iteration
+from rewardlearn.planning._arrays import VALUE_LIMIT, check_value_range, resolve_horizon
+from rewardlearn.planning.occupancy import signed_occupancy
 from rewardlearn.planning.value_iteration import PlanningResult
 
 __all__ = ["MaxEntIRL", "MaxEntObjective", "maxent_log_likelihood", "reward_gradient"]
@@ -128,6 +129,20 @@ def maxent_log_likelihood(
         raise ValueError(
             f"weights: expected {phi.shape[-1]} weights (one per feature), got {w.shape[0]}"
         )
+    with np.errstate(over="ignore", invalid="ignore"):
+        reward = linear_reward(phi, w)
+    check_value_range(
+        mdp, reward, H, beta=1.0, name="weights" if features is None else "weights, features",
+        advice="use smaller weights",
+    )  # fmt: skip
+    if l2:
+        with np.errstate(over="ignore"):
+            prior = l2 * float(w @ w)
+        if not prior <= VALUE_LIMIT:
+            raise ValueError(
+                "weights, l2: the prior term (l2 / 2) |w|^2 is beyond the floating-point range; "
+                "use smaller values"
+            )
     return _objective(mdp, pairs, phi, w, H, l2, V0, _adjoint_start(mdp, pairs, H))
 
 
@@ -174,7 +189,7 @@ def reward_gradient(
     value = float(discount @ log_policy[index]) / pairs.n_demos
     # a sparse LU is exact and fastest for small MDPs; iterate for large ones
     method = "direct" if mdp.n_states <= DIRECT_SOLVE_STATES else "iterative"
-    visits = occupancy(
+    visits = signed_occupancy(
         mdp, soft.policy, horizon=H, initial=adjoint_start, method=method
     ).state_action
     np.add.at(visits, (pairs.states, pairs.actions), discount)
@@ -195,7 +210,8 @@ def _objective(
         mdp, pairs, linear_reward(phi, w), H, adjoint_start, V0
     )
     gradient = np.tensordot(by_reward, _action_features(mdp, phi), axes=([0, 1], [0, 1]))
-    return MaxEntObjective(value - 0.5 * l2 * float(w @ w), gradient - l2 * w, soft)
+    prior = 0.5 * l2 * float(w @ w) if l2 else 0.0
+    return MaxEntObjective(value - prior, gradient - l2 * w, soft)
 
 
 class MaxEntIRL(EstimatorMixin):

@@ -33,8 +33,16 @@ from rewardlearn.data.trajectory import Trajectory, demonstration_pairs, empiric
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback.demonstrations import action_counts
 from rewardlearn.planning import occupancy, value_iteration
+from rewardlearn.planning._arrays import VALUE_LIMIT, effective_steps
 
 __all__ = ["MaxMarginPlanning", "hamming_loss"]
+
+
+def _diverged(t: int) -> ValueError:
+    return ValueError(
+        f"C, lr, loss_scale: the subgradient iterates left the floating-point range at step "
+        f"{t}; use smaller values"
+    )
 
 
 def hamming_loss(mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> np.ndarray:
@@ -80,21 +88,35 @@ class MaxMarginPlanning(EstimatorMixin):
         expert_features = np.tensordot(
             empirical_occupancy(mdp, demonstrations)[1], phi, axes=([0, 1], [0, 1])
         )
+        steps = effective_steps(mdp, horizon)
+        if loss_scale * steps > VALUE_LIMIT:
+            raise ValueError(
+                f"loss_scale: values of the loss-augmented reward could reach "
+                f"{loss_scale * steps:.3g}, beyond the floating-point range; use a smaller scale"
+            )
         loss = loss_scale * hamming_loss(mdp, demonstrations)
 
         w = np.zeros(mdp.n_features)
         best_w, best_value = w, np.inf
         history = []
         for t in range(1, max_iter + 1):
-            augmented = linear_reward(phi, w) + loss  # (S, A)
+            with np.errstate(over="ignore", invalid="ignore"):
+                augmented = linear_reward(phi, w) + loss  # (S, A)
+            if not np.max(np.abs(augmented)) * steps <= VALUE_LIMIT:
+                raise _diverged(t)
             policy = value_iteration(mdp, augmented, horizon=horizon).policy
             visits = occupancy(mdp, policy, horizon=horizon, initial=starts).state_action
             features = np.tensordot(visits, phi, axes=([0, 1], [0, 1]))
-            value = 0.5 * w @ w + C * (w @ features + np.sum(loss * visits) - w @ expert_features)
+            with np.errstate(over="ignore", invalid="ignore"):
+                slack = w @ features + np.sum(loss * visits) - w @ expert_features
+                value = 0.5 * w @ w + C * slack
+                step = lr / np.sqrt(t) * (w + C * (features - expert_features))
+            if not (np.isfinite(value) and np.all(np.isfinite(step))):
+                raise _diverged(t)
             history.append(value)
             if value < best_value:
                 best_w, best_value = w, value
-            w = w - lr / np.sqrt(t) * (w + C * (features - expert_features))
+            w = w - step
 
         self.weights_ = best_w
         self.reward_ = linear_reward(mdp.features, best_w)
