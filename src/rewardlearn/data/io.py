@@ -57,6 +57,9 @@ def save_trajectories(
 ) -> None:
     """Save trajectories as JSON with a format name and schema version, atomically.
 
+    The file holds numbers only: boolean states or actions are written as 0 and 1 (and
+    JSON ``true``/``false`` among states or actions is refused on loading).
+
     Args:
         path: Destination file.
         trajectories: The trajectories.
@@ -76,8 +79,8 @@ def save_trajectories(
             raise TypeError(f"trajectories[{i}]: expected a Trajectory, got {type(traj).__name__}")
         records.append(
             {
-                "states": traj.states.tolist(),
-                "actions": traj.actions.tolist(),
+                "states": _as_numbers(traj.states).tolist(),
+                "actions": _as_numbers(traj.actions).tolist(),
                 "rewards": None if traj.rewards is None else traj.rewards.tolist(),
                 "terminated": traj.terminated,
             }
@@ -171,7 +174,27 @@ def _as_path(path) -> Path:
     return Path(path)
 
 
+def _as_numbers(values: np.ndarray) -> np.ndarray:
+    """Boolean states or actions as 0 and 1: the file holds numbers only."""
+    return values.astype(np.int64) if values.dtype.kind == "b" else values
+
+
 def _as_list(value, name: str) -> np.ndarray:
     if not isinstance(value, list):
         raise TypeError(f"{name}: expected a list, got {type(value).__name__}")
+    if _holds_bool(value):
+        raise TypeError(f"{name}: expected numbers, got JSON true or false")
     return np.asarray(value) if value else np.zeros(0, dtype=np.int64)
+
+
+def _holds_bool(value) -> bool:
+    """Whether a JSON list (nested lists of observations included) holds a boolean."""
+    stack = [value]
+    while stack:
+        items = stack.pop()
+        for item in items:
+            if isinstance(item, bool):
+                return True
+            if isinstance(item, list):
+                stack.append(item)
+    return False
