@@ -40,15 +40,21 @@ def _arr(w, v):
 
 
 def _steps(w, v):
-    """States or actions of one trajectory: fractions, NaN, strings, ragged, wrong length."""
-    invalid = [np.array([0.5, 1.0, 0.0, 1.0]), np.array([0, 1, 2.5, 0]),
-               np.array([0, np.nan, 1, 0]), np.array(["0", "1", "0", "1"]),
+    """States or actions of one trajectory: fractions, NaN, strings, ragged, wrong length.
+
+    Fractional 1-D values are edge cases, not invalid: a Trajectory also holds gym
+    observations and continuous actions (a scalar Box action space gives actions of shape
+    ``(T,)``), so it keeps them, and :func:`_trajectory_check` asks instead that every
+    tabular consumer refuse such a trajectory rather than truncate its indices.
+    """
+    invalid = [np.array([0, np.nan, 1, 0]), np.array(["0", "1", "0", "1"]),
                np.array([1j, 0, 0, 0]), [[0, 1], [2]], None, 3,
                np.zeros(0, dtype=int), np.array([0, 1, 0]), Opaque(), "0101",
                np.array([0, np.inf, 0, 0])]  # fmt: skip
     edge = [np.array([-1, 0, 1, 0]), np.array([0.0, 1.0, 1.0, 0.0]), np.zeros((4, 2)),
             np.array([True, False, True, False]), [0, 1, 0, 1],
-            np.array([2**40, 0, 0, 0])]  # fmt: skip
+            np.array([2**40, 0, 0, 0]), np.array([0.5, 1.0, 0.0, 1.0]),
+            np.array([0, 1, 2.5, 0])]  # fmt: skip
     return bad(invalid, edge, names=("states", "actions"))
 
 
@@ -138,11 +144,35 @@ spec("envs", "TabularMDP.reward", [
    examples=30)  # fmt: skip
 
 
+def _tabular_consumers(w):
+    """The public callables that read a trajectory's states and actions as indices."""
+    return {
+        "check_trajectories": lambda t: rl.data.check_trajectories(w.mdp, t),
+        "feature_counts": lambda t: rl.data.feature_counts(w.mdp, t),
+        "trajectory_features": lambda t: rl.data.trajectory_features(w.mdp, t),
+        "empirical_occupancy": lambda t: rl.data.empirical_occupancy(w.mdp, t),
+        "trajectory_returns": lambda t: rl.data.trajectory_returns(w.mdp, t, w.reward),
+        "BehavioralCloning.fit": lambda t: rl.algorithms.BehavioralCloning().fit(w.mdp, t),
+    }
+
+
 def _trajectory_check(result):
+    """A kept fractional state or action must be refused by every tabular consumer.
+
+    A Trajectory may hold continuous values (gym observations and actions), so keeping
+    ``[0.5, 1, 0, 1]`` is right; reading it as indices (truncating 0.5 to 0) would not be.
+    """
+    from fuzz_world import world
+
     for name in ("states", "actions"):
         values = np.asarray(getattr(result, name))
         if values.ndim == 1 and values.dtype.kind == "f" and np.any(values != np.round(values)):
-            return f"Trajectory.{name} keeps fractional indices {values}"
+            for consumer, call in _tabular_consumers(world()).items():
+                try:
+                    call([result])
+                except (ValueError, TypeError):
+                    continue
+                return f"{consumer} read fractional Trajectory.{name} {values} as indices"
     if not isinstance(result.terminated, (bool, np.bool_)):
         return f"Trajectory.terminated is {result.terminated!r}"
     return None
