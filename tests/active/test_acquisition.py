@@ -1,4 +1,5 @@
 import itertools
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -32,7 +33,7 @@ def loop_mutual_information(query, W):
     """The formula written out with Python loops, for reference."""
     values = []
     for j in range(query.n_answers):
-        single = query.__class__(**{**query.__dict__, "options": query.options[j : j + 1]})
+        single = replace(query, options=query.options[j : j + 1])
         P = np.exp(single.choice_log_probabilities(W))[:, 0, :]  # (n, C)
         mean = P.mean(axis=0)
         h_mean = -sum(p * np.log(p) for p in mean if p > 0)

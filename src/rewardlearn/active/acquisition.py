@@ -31,6 +31,7 @@ from dataclasses import replace
 import numpy as np
 
 from rewardlearn._validation import as_float_array, as_rng
+from rewardlearn.feedback.base import as_weights
 from rewardlearn.feedback.choices import Choice, Comparison, WeakComparison
 
 __all__ = [
@@ -83,7 +84,7 @@ def _samples(W, query: Choice) -> np.ndarray:
         )
     if len(weights) == 0:
         raise ValueError("W: expected at least one sample of the weights, got none")
-    return weights
+    return as_weights(weights, query.n_features, query._weight_limit)[0]
 
 
 def _chunks(query: Choice, n: int, answers: int, *, elements: int = _CHUNK):

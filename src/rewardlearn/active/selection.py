@@ -23,8 +23,9 @@ def _acquisition(name: str):
     return ACQUISITIONS[name]
 
 
-def _belief_samples(belief, n_features: int) -> np.ndarray:
+def _belief_samples(belief, candidates: Choice) -> np.ndarray:
     """The ``(n, d)`` samples of a belief (anything with ``samples``) or of a raw array."""
+    n_features = candidates.n_features
     samples = getattr(belief, "samples", belief)
     if samples is None or isinstance(samples, (str, bytes, dict)):
         raise TypeError(
@@ -42,6 +43,13 @@ def _belief_samples(belief, n_features: int) -> np.ndarray:
         raise ValueError(
             f"belief: expected at least one sample of {n_features} weights (the queries' "
             f"features), got samples of shape {samples.shape}"
+        )
+    peak = float(np.abs(samples).max())
+    if not peak <= candidates._weight_limit:
+        raise ValueError(
+            f"belief: samples as large as {peak:.3g} take the answer probabilities of these "
+            f"candidates (their beta and features) beyond the floating-point range; expected "
+            f"magnitudes up to {candidates._weight_limit:.3g}"
         )
     return samples
 
@@ -65,7 +73,7 @@ def score(candidates: Choice, belief: SampleBelief | np.ndarray, acquisition: st
             unknown or the seed is negative.
     """
     _check_query(candidates, "candidates")
-    samples = _belief_samples(belief, candidates.n_features)
+    samples = _belief_samples(belief, candidates)
     function = _acquisition(acquisition)
     generator = as_rng(rng)
     if acquisition in ("random", "thompson"):
@@ -127,7 +135,7 @@ class ActiveLearner:
                 f"{type(self.belief).__name__}"
             )
         _check_query(self.candidates, "candidates")
-        _belief_samples(self.belief, self.candidates.n_features)
+        _belief_samples(self.belief, self.candidates)
         if self.candidates.n_answers == 0:
             raise ValueError("candidates: the pool is empty; expected at least one query")
         _acquisition(self.acquisition)

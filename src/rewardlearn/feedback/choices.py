@@ -21,7 +21,12 @@ from rewardlearn.feedback._checks import (
     check_rationality,
     check_returns,
 )
-from rewardlearn.feedback.base import Feedback, _log_softmax_choice, as_weights
+from rewardlearn.feedback.base import (
+    Feedback,
+    _log_softmax_choice,
+    largest_row_norm,
+    weight_limit,
+)
 
 __all__ = ["Choice", "Comparison", "Ranking", "WeakComparison"]
 
@@ -83,6 +88,22 @@ class Choice(Feedback):
         m, K = options.shape[:2]
         object.__setattr__(self, "chosen", as_chosen(self.chosen, m, K + self.extra_choices))
         object.__setattr__(self, "beta", check_rationality(self.beta))
+        self._bound_weights()
+
+    def _bound_weights(self) -> None:
+        """Set the weight bound within which every utility and log-probability is finite.
+
+        A utility is at most ``beta * max|w| * max ||Phi||_1``; a log-likelihood adds up
+        one log-probability per answer (an order of K per ranking), each within twice the
+        largest utility, so the bound leaves room for all of them.
+        """
+        m, K = self.options.shape[:2]
+        C = K + self.extra_choices
+        # margins are differences; w . Phi is formed before it is multiplied by beta
+        scale = 2.0 * max(self.beta, 1.0) * largest_row_norm(self.options)
+        power = 2 if getattr(self, "model", None) == "thurstone" else 1  # log_ndtr ~ -x^2 / 2
+        limit = weight_limit(scale, 2.0 * max(m, 1) * C * K, power=power)
+        object.__setattr__(self, "_weight_limit", limit)
 
     @property
     def n_features(self) -> int:
@@ -95,7 +116,7 @@ class Choice(Feedback):
         return self.options.shape[0]
 
     def _utilities(self, W) -> tuple[np.ndarray, bool]:
-        weights, single = as_weights(W, self.n_features)
+        weights, single = self._weights(W)
         m, K, d = self.options.shape
         flat = weights @ self.options.reshape(m * K, d).T
         return self.beta * flat.reshape(len(weights), m, K), single
@@ -107,7 +128,7 @@ class Choice(Feedback):
         family; scoring large pools of queries in this layout avoids reducing a short last
         axis.
         """
-        weights, _ = as_weights(W, self.n_features)
+        weights, _ = self._weights(W)
         m, K, _ = self.options.shape
         utilities = np.empty((K + self.extra_choices, len(weights), m))
         for k in range(K):
@@ -181,7 +202,7 @@ class Comparison(Choice):
 
     def _margins(self, W) -> tuple[np.ndarray, bool]:
         """``beta w . (Phi_0 - Phi_1)``: ``(n, m)``."""
-        weights, single = as_weights(W, self.n_features)
+        weights, single = self._weights(W)
         difference = self.options[:, 0] - self.options[:, 1]
         return self.beta * weights @ difference.T, single
 
@@ -219,7 +240,7 @@ class Comparison(Choice):
 
     def log_likelihood(self, W):
         """``sum_pairs log P(preferred | w)``, one product per comparison."""
-        weights, single = as_weights(W, self.n_features)
+        weights, single = self._weights(W)
         difference = self._preferred_minus_other
         if self.model == "thurstone":
             total = log_ndtr(weights @ difference.T).sum(axis=1)
@@ -291,6 +312,7 @@ class Ranking(Choice):
         if self.chosen is not None:
             m, K = options.shape[:2]
             object.__setattr__(self, "chosen", as_orders(self.chosen, m, K))
+        self._bound_weights()
 
     def _arrangement(self) -> np.ndarray:
         """``(m, K)``: each row's ranked options in order, then the unranked ones."""
@@ -312,7 +334,7 @@ class Ranking(Choice):
 
     def log_likelihood(self, W):
         """Summed log-probability of the rankings, ``(n,)``."""
-        weights, single = as_weights(W, self.n_features)
+        weights, single = self._weights(W)
         total = self.log_likelihood_by_answer(weights).sum(axis=1)
         return float(total[0]) if single else total
 

@@ -20,9 +20,9 @@ from rewardlearn._validation import as_float_array
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback._checks import check_mdp, check_rationality, reward_range
-from rewardlearn.feedback.base import Feedback, as_weights
+from rewardlearn.feedback.base import Feedback, largest_row_norm, weight_limit
 from rewardlearn.planning import soft_value_iteration, value_iteration
-from rewardlearn.planning._arrays import resolve_horizon, unambiguous_batch
+from rewardlearn.planning._arrays import effective_steps, resolve_horizon, unambiguous_batch
 
 __all__ = ["Demonstration", "StateActionDemonstration", "action_counts", "boltzmann_log_likelihood"]
 
@@ -94,6 +94,19 @@ def boltzmann_log_likelihood(Q: np.ndarray, counts: np.ndarray, beta: float) -> 
     return total
 
 
+def value_weight_limit(mdp: TabularMDP, beta: float, terms: float, horizon: int | None) -> float:
+    """The weight bound of a likelihood that adds up ``terms`` values of ``beta r_w`` on ``mdp``.
+
+    Values are at most ``max |r|`` times the effective number of steps (where that is
+    infinite the planners refuse the MDP themselves).
+    """
+    steps = effective_steps(mdp, horizon)
+    # the reward w . phi is formed before it is multiplied by beta
+    scale = max(beta, 1.0) * largest_row_norm(mdp.features)
+    scale *= steps if np.isfinite(steps) else 1.0
+    return weight_limit(scale, terms)
+
+
 class _DemonstrationBase(Feedback):
     def __init__(
         self, mdp: TabularMDP, trajectories: Sequence[Trajectory], *, beta: float = 1.0
@@ -103,9 +116,11 @@ class _DemonstrationBase(Feedback):
         self.beta = check_rationality(beta)
         self.n_features = mdp.n_features
         self.n_answers = len(self.trajectories)
+        terms = 2 * len(self.pairs.states) + 1
+        self._weight_limit = value_weight_limit(mdp, self.beta, terms, mdp.horizon)
 
     def _rewards(self, W) -> tuple[np.ndarray, bool]:
-        weights, single = as_weights(W, self.n_features)
+        weights, single = self._weights(W)
         return unambiguous_batch(self.mdp, self.beta * self.mdp.reward(weights)), single
 
 
@@ -134,6 +149,8 @@ class Demonstration(_DemonstrationBase):
         self.horizon = resolve_horizon(mdp, horizon)
         if self.horizon is not None and self.pairs.steps.max() >= self.horizon:
             raise ValueError("trajectories: a demonstration is longer than the horizon")
+        terms = 2 * len(self.pairs.states) + 1
+        self._weight_limit = value_weight_limit(mdp, self.beta, terms, self.horizon)
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, N, A)``: log-probability of every action at each demonstrated step."""
@@ -150,7 +167,7 @@ class Demonstration(_DemonstrationBase):
 
     def log_likelihood(self, W):
         """Discounted log-probability of the demonstrated actions, ``(n,)``."""
-        weights, single = as_weights(W, self.n_features)
+        weights, single = self._weights(W)
         log_probabilities = self.choice_log_probabilities(weights)
         taken = np.take_along_axis(log_probabilities, self.pairs.actions[None, :, None], axis=2)
         total = taken[..., 0] @ (self.mdp.gamma**self.pairs.steps)

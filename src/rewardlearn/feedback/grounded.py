@@ -45,8 +45,9 @@ from rewardlearn.feedback._checks import (
     feature_rows,
     reward_range,
 )
-from rewardlearn.feedback.base import Feedback, as_weights
+from rewardlearn.feedback.base import Feedback
 from rewardlearn.feedback.choices import Choice
+from rewardlearn.feedback.demonstrations import value_weight_limit
 from rewardlearn.planning import feature_expectations, value_iteration
 from rewardlearn.planning._arrays import unambiguous_batch
 
@@ -293,10 +294,11 @@ class InitialState(Feedback):
         self.beta = check_rationality(beta)
         self.n_features = mdp.n_features
         self.n_answers = len(picks)
+        self._weight_limit = value_weight_limit(mdp, self.beta, 2 * len(picks) + 1, None)
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, m, C)`` softmax of ``beta V*`` over the candidates."""
-        weights, _ = as_weights(W, self.n_features)
+        weights, _ = self._weights(W)
         if len(weights) == 0:  # an empty batch of weights: nothing to plan
             return np.zeros((0, self.n_answers, len(self.candidates)))
         with reward_range("W"):
@@ -308,7 +310,7 @@ class InitialState(Feedback):
 
     def log_likelihood(self, W):
         """Log-probability of the chosen start states."""
-        weights, single = as_weights(W, self.n_features)
+        weights, single = self._weights(W)
         table = self.choice_log_probabilities(weights)
         total = table[:, np.arange(self.n_answers), self.chosen].sum(axis=1)
         return float(total[0]) if single else total
@@ -377,10 +379,11 @@ class Critique(Feedback):
         self.beta = check_rationality(beta)
         self.n_features = mdp.n_features
         self.n_answers = len(self.states)
+        self._weight_limit = value_weight_limit(mdp, self.beta, 2 * len(self.states) + 1, None)
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, m, 2)``: log-probability of a good and of a bad mark for each pair."""
-        weights, _ = as_weights(W, self.n_features)
+        weights, _ = self._weights(W)
         if len(weights) == 0:  # an empty batch of weights: nothing to plan
             return np.zeros((0, self.n_answers, 2))
         with reward_range("W"):
@@ -391,7 +394,7 @@ class Critique(Feedback):
 
     def log_likelihood(self, W):
         """Log-probability of the marks given."""
-        weights, single = as_weights(W, self.n_features)
+        weights, single = self._weights(W)
         table = self.choice_log_probabilities(weights)
         picked = np.where(self.good, table[..., 0], table[..., 1]).sum(axis=1)
         return float(picked[0]) if single else picked
