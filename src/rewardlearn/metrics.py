@@ -223,7 +223,7 @@ def alignment(weights, reference):
 
 def _peak_scaled(x: np.ndarray) -> np.ndarray:
     """``x`` with each vector (last axis) divided by its largest magnitude (zeros kept)."""
-    peak = np.max(np.abs(x), axis=-1, keepdims=True)
+    peak = np.max(np.abs(x), axis=-1, keepdims=True, initial=0.0)
     return x / np.where(peak > 0, peak, 1.0)
 
 

@@ -43,6 +43,11 @@ __all__ = ["BayesianIRL", "boltzmann_log_likelihood"]
 PROPOSALS = ("sphere", "policy_walk")
 
 
+MAX_STEP_SIZE = 1e100
+"""Largest proposal scale accepted: far beyond any useful step (on the unit sphere, or in
+a box, proposals are uniform long before), and small enough that squared steps stay finite."""
+
+
 class BayesianIRL(EstimatorMixin):
     """Posterior sampling of linear reward weights from demonstrations.
 
@@ -55,7 +60,8 @@ class BayesianIRL(EstimatorMixin):
         proposal: ``"sphere"`` (unit-norm weights, uniform prior) or ``"policy_walk"``
             (weights in ``[-bound, bound]^d``, uniform prior, one coordinate moves by
             ``step_size``).
-        step_size: Initial proposal scale (fixed for PolicyWalk).
+        step_size: Initial proposal scale (fixed for PolicyWalk), at most
+            :data:`MAX_STEP_SIZE`.
         target_acceptance: Acceptance rate the sphere sampler adapts towards.
         bound: Box half-width for PolicyWalk.
         reward: ``"linear"`` in the MDP's features or ``"tabular"``.
@@ -108,7 +114,11 @@ class BayesianIRL(EstimatorMixin):
 
     def _check(self) -> None:
         check_positive(self.beta, "beta")
-        check_positive(self.step_size, "step_size")
+        if check_positive(self.step_size, "step_size") > MAX_STEP_SIZE:
+            raise ValueError(
+                f"step_size: expected a proposal scale at most {MAX_STEP_SIZE:g}, got "
+                f"{self.step_size!r}"
+            )
         chains = check_size(self.n_chains, "n_chains")
         check_size(self.n_samples, "n_samples", per_unit=chains)  # draws are (chains, samples)
         check_positive_int(self.thin, "thin")

@@ -105,7 +105,11 @@ class DAgger(EstimatorMixin):
         self.random_state = random_state
 
     def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory] | None = None) -> DAgger:
-        """Run the aggregation rounds, optionally seeded with demonstrations; returns self."""
+        """Run the aggregation rounds, optionally seeded with demonstrations; returns self.
+
+        ``demonstrations`` is None (start from the expert's labels alone) or at least one
+        trajectory.
+        """
         check_tabular_mdp(mdp)
         label = _as_expert(self.expert, mdp)
         n_iter = check_positive_int(self.n_iter, "n_iter")
@@ -117,9 +121,8 @@ class DAgger(EstimatorMixin):
             raise ValueError("horizon: the MDP has no horizon, so DAgger needs one")
         rng = as_rng(self.random_state, "random_state")
         S, A = mdp.n_states, mdp.n_actions
-        seeded = demonstrations is not None and not (
-            isinstance(demonstrations, (list, tuple)) and len(demonstrations) == 0
-        )
+        # None starts from the expert's labels alone; an empty sequence is refused as elsewhere
+        seeded = demonstrations is not None
         counts = action_counts(mdp, demonstrations) if seeded else np.zeros((S, A))
         learner = smoothed_policy(counts, smoothing)
         queries = 0
