@@ -46,15 +46,18 @@ def _steps(w, v):
     observations and continuous actions (a scalar Box action space gives actions of shape
     ``(T,)``), so it keeps them, and :func:`_trajectory_check` asks instead that every
     tabular consumer refuse such a trajectory rather than truncate its indices.
+
+    Lengths 0 and 3 are wrong only against the other argument's length 4: when both are
+    drawn alike the trajectory is valid (empty ones included, as trajectory files allow),
+    and :func:`_trajectory_check` asks that states and actions stay aligned.
     """
     invalid = [np.array([0, np.nan, 1, 0]), np.array(["0", "1", "0", "1"]),
-               np.array([1j, 0, 0, 0]), [[0, 1], [2]], None, 3,
-               np.zeros(0, dtype=int), np.array([0, 1, 0]), Opaque(), "0101",
+               np.array([1j, 0, 0, 0]), [[0, 1], [2]], None, 3, Opaque(), "0101",
                np.array([0, np.inf, 0, 0])]  # fmt: skip
     edge = [np.array([-1, 0, 1, 0]), np.array([0.0, 1.0, 1.0, 0.0]), np.zeros((4, 2)),
             np.array([True, False, True, False]), [0, 1, 0, 1],
             np.array([2**40, 0, 0, 0]), np.array([0.5, 1.0, 0.0, 1.0]),
-            np.array([0, 1, 2.5, 0])]  # fmt: skip
+            np.array([0, 1, 2.5, 0]), np.zeros(0, dtype=int), np.array([0, 1, 0])]  # fmt: skip
     return bad(invalid, edge, names=("states", "actions"))
 
 
@@ -164,6 +167,8 @@ def _trajectory_check(result):
     """
     from fuzz_world import world
 
+    if len(result.states) != len(result.actions):
+        return f"{len(result.states)} states kept with {len(result.actions)} actions"
     for name in ("states", "actions"):
         values = np.asarray(getattr(result, name))
         if values.ndim == 1 and values.dtype.kind == "f" and np.any(values != np.round(values)):
