@@ -250,7 +250,12 @@ def _load(document, mdp):
 
     path = world().path("fuzzed-demos.json")
     path.write_text(document) if isinstance(document, str) else path.write_bytes(document)
-    return rl.data.load_trajectories(path, mdp)
+    loaded = rl.data.load_trajectories(path, mdp)
+    if mdp is None:
+        # Without an MDP the file may hold observations (floats, any sign), kept exactly as
+        # written; a tabular consumer is then the one that must refuse what is not an index.
+        rl.data.check_trajectories(world().mdp, loaded)
+    return loaded
 
 
 def _index_ok(v) -> bool:

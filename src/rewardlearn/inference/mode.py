@@ -95,6 +95,10 @@ def map_estimate(feedback, prior=None, *, x0=None, step: float = 1e-5) -> Mode:
     x0 = as_float_array(x0, "x0", ndim=1)
     if x0.shape != (d,) or (on_sphere and not np.any(x0)):
         raise ValueError(f"x0: expected ({d},) starting weights, not all zero, got {x0!r}")
+    if on_sphere:
+        x0 = x0 / np.abs(x0).max()  # the same direction, with a norm that cannot overflow
+    elif np.abs(x0).max() > 1e150:
+        raise ValueError("x0: expected starting weights of magnitude at most 1e150")
     offsets = step * np.concatenate([np.eye(d), -np.eye(d)])
 
     def negative(theta: np.ndarray):
