@@ -21,24 +21,9 @@ from rewardlearn._validation import (
 )
 from rewardlearn.algorithms._base import EstimatorMixin, check_positive
 from rewardlearn.algorithms.deep_maxent import _torch, mlp
-from rewardlearn.data.trajectory import Trajectory
+from rewardlearn.data.trajectory import Trajectory, trajectory_list
 
 __all__ = ["NeuralBehavioralCloning"]
-
-
-def _check_demonstrations(demonstrations) -> list[Trajectory]:
-    if isinstance(demonstrations, Trajectory) or not hasattr(demonstrations, "__iter__"):
-        raise TypeError(
-            f"demonstrations: expected a sequence of Trajectory objects, got "
-            f"{type(demonstrations).__name__}"
-        )
-    demonstrations = list(demonstrations)
-    if len(demonstrations) == 0:
-        raise ValueError("demonstrations: expected at least one trajectory")
-    for i, d in enumerate(demonstrations):
-        if not isinstance(d, Trajectory):
-            raise TypeError(f"demonstrations[{i}]: expected a Trajectory, got {type(d).__name__}")
-    return demonstrations
 
 
 def _space_kind(action_space) -> tuple[str, int]:
@@ -101,7 +86,7 @@ class NeuralBehavioralCloning(EstimatorMixin):
         rng = as_rng(self.random_state, "random_state")
         if not hasattr(env, "action_space"):
             raise TypeError(f"env: expected an environment with an action_space, got {env!r}")
-        demonstrations = _check_demonstrations(demonstrations)
+        demonstrations = trajectory_list(demonstrations, "demonstrations")
         torch = _torch()
         self.kind_, width = _space_kind(env.action_space)
         observations = np.concatenate([d.states for d in demonstrations]).astype(np.float64)

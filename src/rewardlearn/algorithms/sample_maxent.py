@@ -36,7 +36,7 @@ from rewardlearn._validation import (
 from rewardlearn.algorithms._base import EstimatorMixin, check_positive
 from rewardlearn.algorithms._optimise import AdamAscent
 from rewardlearn.data.gym_rollouts import gym_rollouts
-from rewardlearn.data.trajectory import Trajectory
+from rewardlearn.data.trajectory import Trajectory, trajectory_list
 
 __all__ = ["SampleMaxEntIRL"]
 
@@ -182,17 +182,8 @@ class SampleMaxEntIRL(EstimatorMixin):
 
 def _check_discrete(demonstrations, n_obs: int, n_actions: int) -> list[Trajectory]:
     """Demonstrations with integer observations and actions inside the Discrete spaces."""
-    if isinstance(demonstrations, Trajectory) or not hasattr(demonstrations, "__iter__"):
-        raise TypeError(
-            "demonstrations: expected a sequence of Trajectory objects, got "
-            f"{type(demonstrations).__name__}"
-        )
-    demonstrations = list(demonstrations)
-    if len(demonstrations) == 0:
-        raise ValueError("demonstrations: expected at least one trajectory")
+    demonstrations = trajectory_list(demonstrations, "demonstrations")
     for i, d in enumerate(demonstrations):
-        if not isinstance(d, Trajectory):
-            raise TypeError(f"demonstrations[{i}]: expected a Trajectory, got {type(d).__name__}")
         for name, values, bound in (("states", d.states, n_obs), ("actions", d.actions, n_actions)):
             if values.ndim != 1 or not np.issubdtype(values.dtype, np.integer):
                 raise ValueError(

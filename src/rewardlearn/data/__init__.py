@@ -14,6 +14,7 @@ from rewardlearn.data.trajectory import (
     empirical_occupancy,
     feature_counts,
     trajectory_features,
+    trajectory_list,
     trajectory_returns,
 )
 
@@ -30,5 +31,6 @@ __all__ = [
     "sample_next_states",
     "save_trajectories",
     "trajectory_features",
+    "trajectory_list",
     "trajectory_returns",
 ]

@@ -27,6 +27,7 @@ __all__ = [
     "empirical_occupancy",
     "feature_counts",
     "trajectory_features",
+    "trajectory_list",
     "trajectory_returns",
 ]
 
@@ -95,6 +96,27 @@ def _as_step_array(value, name: str) -> np.ndarray:
     return array
 
 
+def trajectory_list(trajectories, name: str = "trajectories") -> list[Trajectory]:
+    """``trajectories`` as a non-empty list of :class:`Trajectory` objects.
+
+    Raises:
+        TypeError: For one Trajectory, a string or anything that is not a sequence of them;
+            the message names ``name`` (and the index of a wrong entry).
+        ValueError: For an empty sequence.
+    """
+    if isinstance(trajectories, (Trajectory, str, bytes)) or not hasattr(trajectories, "__iter__"):
+        raise TypeError(
+            f"{name}: expected a sequence of Trajectory objects, got {type(trajectories).__name__}"
+        )
+    trajectories = list(trajectories)
+    if len(trajectories) == 0:
+        raise ValueError(f"{name}: expected at least one trajectory")
+    for i, traj in enumerate(trajectories):
+        if not isinstance(traj, Trajectory):
+            raise TypeError(f"{name}[{i}]: expected a Trajectory, got {type(traj).__name__}")
+    return trajectories
+
+
 def check_trajectories(mdp: TabularMDP, trajectories: Sequence[Trajectory]) -> list[Trajectory]:
     """Check tabular trajectories against ``mdp`` and return them as a list.
 
@@ -107,19 +129,8 @@ def check_trajectories(mdp: TabularMDP, trajectories: Sequence[Trajectory]) -> l
             outside ``mdp``; the message names the trajectory.
     """
     check_tabular_mdp(mdp)
-    if isinstance(trajectories, Trajectory):
-        raise TypeError("trajectories: expected a sequence of Trajectory objects, got one")
-    if isinstance(trajectories, (str, bytes)) or not hasattr(trajectories, "__iter__"):
-        raise TypeError(
-            f"trajectories: expected a sequence of Trajectory objects, got "
-            f"{type(trajectories).__name__}"
-        )
-    trajectories = list(trajectories)
-    if len(trajectories) == 0:
-        raise ValueError("trajectories: expected at least one trajectory")
+    trajectories = trajectory_list(trajectories)
     for i, traj in enumerate(trajectories):
-        if not isinstance(traj, Trajectory):
-            raise TypeError(f"trajectories[{i}]: expected a Trajectory, got {type(traj).__name__}")
         for name in ("states", "actions"):
             values = getattr(traj, name)
             if values.ndim != 1 or not np.issubdtype(values.dtype, np.integer):
