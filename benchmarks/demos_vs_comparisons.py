@@ -41,7 +41,7 @@ def run(seed: int) -> tuple[float, float]:
     random_trajectories = rl.data.rollouts(mdp, np.full((36, 5), 0.2), 30, 12, rng=seed + 2)
     pairs = rl.data.trajectory_features(mdp, random_trajectories).reshape(15, 2, 4)
     answers = BoltzmannTeacher(mdp.true_weights, beta=1.0, rng=seed + 3).answer(Comparison(pairs))
-    options = {"n_samples": 1000, "burn_in": 300, "rng": seed}
+    options = {"n_samples": 1000, "burn_in": 300, "thin": 1, "rng": seed}
     demos_only = posterior(Demonstration(mdp, demos), **options)
     mixed = posterior([Demonstration(mdp, demos[:1]), answers], **options)
     return (

@@ -35,7 +35,7 @@ def main() -> None:
         f"{seconds * 1e3:.1f} ms (target 50 ms)"
     )
     start = time.perf_counter()
-    belief = posterior(answers, n_samples=9_000, burn_in=1_000, n_chains=1, rng=2)
+    belief = posterior(answers, n_samples=9_000, burn_in=1_000, n_chains=1, thin=1, rng=2)
     seconds = time.perf_counter() - start
     print(
         f"10,000 Metropolis-Hastings steps over 10,000 comparisons (d = 8, 1 chain): "

@@ -28,18 +28,17 @@ def test_planted_rationality_is_found_from_the_default_settings(beta, n):
     assert rl.metrics.alignment(belief.mean(), w) > 0.99
     diagnostics = belief.diagnostics()
     assert diagnostics["beta_rhat"].shape == (1,)
-    assert np.all(diagnostics["rhat"] < 1.05) and np.all(diagnostics["beta_rhat"] < 1.05)
+    assert np.all(diagnostics["rhat"] < 1.01) and np.all(diagnostics["beta_rhat"] < 1.01)
+    assert np.all(diagnostics["ess"] > 400) and np.all(diagnostics["beta_ess"] > 400)
     # every chain got there, not only the pooled samples
     per_chain = np.median(belief.beta_chains[..., 0], axis=1)
     assert np.all(np.abs(np.log(per_chain / beta)) < 0.3)
 
 
 @pytest.mark.parametrize(("beta", "n"), [(100.0, 3000), (0.5, 2000)])
-def test_planted_rationality_is_covered_with_rhat_below_1_01(beta, n):
-    # Default sampler settings and prior. The 2,000 default draws of a random walk hold an
-    # effective sample size of about 250, which leaves R-hat some 1/(2 ESS per split chain)
-    # ~ 0.015 above 1 by chance alone; R-hat below 1.01 needs an ESS above about 1,000
-    # (Vehtari et al. 2021 ask for 400 with it), hence thin=8.
+def test_planted_rationality_is_covered_by_the_extreme_quantiles(beta, n):
+    # More thinning than the default: an effective sample size above 1,000, so that the
+    # extreme quantiles below are estimated well enough to test coverage.
     w, answers = planted(beta, n, seed=1)
     belief = posterior(answers, infer_beta=True, thin=8, rng=1)
     log_beta = np.log(belief.betas[:, 0])

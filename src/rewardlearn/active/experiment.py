@@ -81,8 +81,8 @@ def alignment_curves(
         for name in acquisitions:
             teacher = BoltzmannTeacher(truth, beta=1.0, rng=seed)
             belief = posterior(
-                teacher.answer(first_query), n_samples=n_samples, burn_in=300, rng=seed
-            )
+                teacher.answer(first_query), n_samples=n_samples, burn_in=300, thin=1, rng=seed
+            )  # every step kept, in the updates too: the published curves were made so
             learner = ActiveLearner(belief, pool, name, teacher, rng=seed)
             rows.append({"acquisition": name, "seed": seed, "queries": 1,
                          "alignment": _mean_cosine(learner.belief.samples, truth)})  # fmt: skip
