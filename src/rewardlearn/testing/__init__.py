@@ -19,7 +19,7 @@ _CHECKS = {
     "check_acquisition": "rewardlearn.testing.acquisitions",
 }
 
-__all__ = sorted(_CHECKS)  # noqa: PLE0605 - filled lazily
+__all__ = ["check_acquisition", "check_belief", "check_feedback"]
 
 
 def __getattr__(name: str):
