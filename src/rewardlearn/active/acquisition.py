@@ -1,9 +1,15 @@
 """Acquisition functions: how much a query would tell about the reward, for a whole pool.
 
-Every function scores a pool of unanswered queries (any choice-type feedback from
-:mod:`rewardlearn.feedback` with m queries: pairs, K-way choices, weak comparisons,
-rankings) against posterior samples ``W`` ``(n, d)`` and returns ``(m,)`` scores, higher is
-better. The answer model is the query's own: ``P_w(c) = exp(q.choice_log_probabilities(w))``.
+Every function is ``f(queries, samples, *, rng=None)``: it scores a pool of unanswered
+queries (any choice-type feedback from :mod:`rewardlearn.feedback` with m queries: pairs,
+K-way choices, weak comparisons, rankings) against posterior samples ``(n, d)`` and returns
+``(m,)`` scores, higher is better; ``rng`` (a seed or Generator) is used by the functions
+that draw and ignored by the others. The answer model is the query's own:
+``P_w(c) = exp(q.choice_log_probabilities(w))``. A function that cannot score a kind of query
+raises ValueError naming ``query`` (one-option queries for all of them, more than two
+options for ``volume_removal_rss17``). Each is registered in :data:`ACQUISITIONS` where it is
+defined, by :func:`register_acquisition`, and :func:`rewardlearn.testing.check_acquisition`
+proves a new one keeps the contract.
 
 - ``mutual_information``: ``I(c; w) = H(Pbar) - E_w H(P_w)`` (Houlsby et al. 2011; Biyik et al.
   CoRL 2019), in nats or bits.
@@ -25,6 +31,7 @@ Large pools are scored in chunks of queries, so memory stays bounded.
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Callable
 from dataclasses import replace
 
@@ -40,11 +47,70 @@ __all__ = [
     "max_entropy",
     "mutual_information",
     "random",
+    "register_acquisition",
     "regret",
     "thompson",
     "volume_removal",
     "volume_removal_rss17",
 ]
+
+ACQUISITIONS: dict[str, Callable[..., np.ndarray]] = {}
+"""The acquisition functions by the names the command line accepts, in registration order."""
+
+
+def _check_signature(function, name: str) -> None:
+    """Raise unless ``function`` is ``f(queries, samples, *, rng, ...)``, extras defaulted."""
+    try:
+        parameters = list(inspect.signature(function).parameters.values())
+    except (TypeError, ValueError):
+        raise TypeError(f"{name}: expected a function f(queries, samples, *, rng)") from None
+    positional = (inspect.Parameter.POSITIONAL_ONLY, inspect.Parameter.POSITIONAL_OR_KEYWORD)
+    keyword = {p.name: p for p in parameters if p.kind is inspect.Parameter.KEYWORD_ONLY}
+    ok = len(parameters) >= 2 and all(p.kind in positional for p in parameters[:2])
+    ok = ok and "rng" in keyword
+    ok = ok and all(
+        p.default is not inspect.Parameter.empty for p in parameters[2:] if p.name != "rng"
+    )
+    if not ok:
+        raise TypeError(
+            f"{name}: expected a function f(queries, samples, *, rng) (other parameters with "
+            f"defaults), got {getattr(function, '__name__', function)}{inspect.signature(function)}"
+        )
+
+
+def register_acquisition(name: str | None = None):
+    """Decorator registering an acquisition function in :data:`ACQUISITIONS`.
+
+    Args:
+        name: The name to register under (default: the function's ``__name__``).
+
+    Returns:
+        A decorator that registers the function and returns it unchanged.
+
+    Raises:
+        ValueError: If ``name`` is not a non-empty string or is already registered.
+        TypeError: If the function is not ``f(queries, samples, *, rng)`` (further
+            parameters must have defaults).
+    """
+
+    def register(function: Callable[..., np.ndarray]) -> Callable[..., np.ndarray]:
+        key = function.__name__ if name is None else name
+        if not isinstance(key, str) or not key:
+            raise ValueError(f"name: expected a non-empty string, got {key!r}")
+        if key in ACQUISITIONS:
+            raise ValueError(f"name: an acquisition {key!r} is already registered")
+        _check_signature(function, "function")
+        ACQUISITIONS[key] = function
+        return function
+
+    return register
+
+
+def _check_rng(rng) -> None:
+    """Refuse a bad seed in functions that do not draw (they use no generator)."""
+    if rng is not None:
+        as_rng(rng)
+
 
 _CHUNK = 4_000_000
 """Entries of ``(n, queries, answers)`` probabilities held at once (32 MB)."""
@@ -167,15 +233,18 @@ def _binary_terms(margins: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p.mean(axis=0), entropy.mean(axis=0)
 
 
-def mutual_information(query: Choice, W, *, bits: bool = False) -> np.ndarray:
+@register_acquisition()
+def mutual_information(query: Choice, W, *, rng=None, bits: bool = False) -> np.ndarray:
     """``I(answer; w) = H(Pbar) - mean_w H(P_w)`` for each query, ``(m,)``.
 
     Args:
         query: The pool of unanswered queries.
         W: ``(n, d)`` posterior samples.
+        rng: Unused (the score draws nothing); checked when given.
         bits: Report in bits rather than nats.
     """
     W = _samples(W, query)
+    _check_rng(rng)
     if not isinstance(bits, (bool, np.bool_)):
         raise TypeError(f"bits: expected True or False, got {bits!r}")
     scores = np.empty(query.n_answers)
@@ -194,29 +263,31 @@ def mutual_information(query: Choice, W, *, bits: bool = False) -> np.ndarray:
     return scores / np.log(2.0) if bits else scores
 
 
-def max_entropy(query: Choice, W) -> np.ndarray:
-    """Entropy of the predicted answer ``H(Pbar)`` (nats), ``(m,)``."""
-    W = _samples(W, query)
-    scores = np.empty(query.n_answers)
-    for part, P in _answer_probabilities(query, W):
-        scores[part] = _entropy(P.mean(axis=0))
-    return scores
-
-
-def volume_removal(query: Choice, W) -> np.ndarray:
+@register_acquisition()
+def volume_removal(query: Choice, W, *, rng=None) -> np.ndarray:
     """Expected volume removed under the softmax model, ``1 - sum_c Pbar(c)^2``, ``(m,)``."""
     W = _samples(W, query)
+    _check_rng(rng)
     scores = np.empty(query.n_answers)
     for part, P in _answer_probabilities(query, W):
         scores[part] = 1.0 - np.sum(P.mean(axis=0) ** 2, axis=-1)
     return scores
 
 
-def volume_removal_rss17(query: Choice, W) -> np.ndarray:
-    """Sadigh et al. (2017)'s volume removal for pairs, ``(m,)``; 0 for identical options."""
+@register_acquisition()
+def volume_removal_rss17(query: Choice, W, *, rng=None) -> np.ndarray:
+    """Sadigh et al. (2017)'s volume removal for pairs, ``(m,)``; 0 for identical options.
+
+    Raises:
+        ValueError: If the queries have more than two options each.
+    """
     W = _samples(W, query)
+    _check_rng(rng)
     if query.options.shape[1] != 2:
-        raise ValueError("query: volume_removal_rss17 is defined for pairwise queries")
+        raise ValueError(
+            f"query: volume_removal_rss17 is defined for pairwise queries (two options "
+            f"each), got {query.options.shape[1]} options"
+        )
     psi = query.beta * (query.options[:, 0] - query.options[:, 1])
     scores = np.empty(query.n_answers)
     for part in _chunks(query, len(W), 2):
@@ -227,24 +298,29 @@ def volume_removal_rss17(query: Choice, W) -> np.ndarray:
     return scores
 
 
-def disagreement(query: Choice, W) -> np.ndarray:
+@register_acquisition()
+def disagreement(query: Choice, W, *, rng=None) -> np.ndarray:
     """``E_w sum_c (P_w(c) - Pbar(c))^2``: the spread of predicted answers, ``(m,)``."""
     W = _samples(W, query)
+    _check_rng(rng)
     scores = np.empty(query.n_answers)
     for part, P in _answer_probabilities(query, W):
         scores[part] = np.mean(np.sum((P - P.mean(axis=0)) ** 2, axis=-1), axis=0)
     return scores
 
 
-def regret(query: Choice, W) -> np.ndarray:
+@register_acquisition()
+def regret(query: Choice, W, *, rng=None) -> np.ndarray:
     """Max over samples of the regret of taking the option the posterior mean prefers."""
     W = _samples(W, query)
+    _check_rng(rng)
     returns = np.einsum("nd,mkd->nmk", W, query.options)  # (n, m, K)
     preferred = np.argmax(query.options @ W.mean(axis=0), axis=1)  # (m,)
     taken = np.take_along_axis(returns, preferred[None, :, None], axis=2)[..., 0]
     return np.max(returns.max(axis=2) - taken, axis=0)
 
 
+@register_acquisition()
 def thompson(query: Choice, W, *, rng=None) -> np.ndarray:
     """Total variation between the answers two random samples predict, ``(m,)``."""
     W = _samples(W, query)
@@ -256,20 +332,19 @@ def thompson(query: Choice, W, *, rng=None) -> np.ndarray:
     return scores
 
 
+@register_acquisition()
+def max_entropy(query: Choice, W, *, rng=None) -> np.ndarray:
+    """Entropy of the predicted answer ``H(Pbar)`` (nats), ``(m,)``."""
+    W = _samples(W, query)
+    _check_rng(rng)
+    scores = np.empty(query.n_answers)
+    for part, P in _answer_probabilities(query, W):
+        scores[part] = _entropy(P.mean(axis=0))
+    return scores
+
+
+@register_acquisition()
 def random(query: Choice, W, *, rng=None) -> np.ndarray:
-    """Uniform random scores: the baseline that ignores the belief."""
+    """Uniform random scores: the baseline that ignores the belief and the queries."""
     _samples(W, query)
     return as_rng(rng).random(query.n_answers)
-
-
-ACQUISITIONS: dict[str, Callable[..., np.ndarray]] = {
-    "mutual_information": mutual_information,
-    "volume_removal": volume_removal,
-    "volume_removal_rss17": volume_removal_rss17,
-    "disagreement": disagreement,
-    "regret": regret,
-    "thompson": thompson,
-    "max_entropy": max_entropy,
-    "random": random,
-}
-"""The acquisition functions by the names the command line accepts."""

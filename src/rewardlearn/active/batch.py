@@ -108,7 +108,8 @@ def select_batch(
 
     Args:
         candidates: The pool of unanswered queries.
-        belief: A belief or samples ``(n, d)``.
+        belief: A belief (any :class:`~rewardlearn.inference.Belief`) or samples
+            ``(n, d)``.
         size: Batch size b.
         acquisition: Scores the queries (see :data:`rewardlearn.active.ACQUISITIONS`).
         method: One of :data:`BATCH_METHODS`.

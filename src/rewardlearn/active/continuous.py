@@ -33,7 +33,8 @@ def optimise_pair(
     Args:
         task: A query domain with ``features(controls (n, c)) -> (n, d)`` and ``n_controls``
             (e.g. :class:`rewardlearn.envs.DriverTask`), controls in [-1, 1].
-        belief: A belief or posterior samples ``(n, d)``.
+        belief: A belief (any :class:`~rewardlearn.inference.Belief`) or samples
+            ``(n, d)``.
         acquisition: The score to maximise.
         restarts: Random starts of L-BFGS-B.
         step: Finite-difference step.

@@ -10,7 +10,7 @@ from rewardlearn._validation import as_float_array, as_rng
 from rewardlearn.active.acquisition import ACQUISITIONS, _check_query
 from rewardlearn.feedback.base import Feedback
 from rewardlearn.feedback.choices import Choice
-from rewardlearn.inference.belief import SampleBelief
+from rewardlearn.inference.protocol import Belief
 
 __all__ = ["ActiveLearner", "score", "select"]
 
@@ -24,21 +24,22 @@ def _acquisition(name: str):
 
 
 def _belief_samples(belief, candidates: Choice) -> np.ndarray:
-    """The ``(n, d)`` samples of a belief (anything with ``samples``) or of a raw array."""
+    """The ``(n, d)`` samples of a belief or of a raw array.
+
+    Any :class:`~rewardlearn.inference.Belief` works: only ``samples`` is read.
+    """
     n_features = candidates.n_features
     samples = getattr(belief, "samples", belief)
+    expected = (
+        f"belief: expected a belief (an object with samples (n, d), such as a SampleBelief "
+        f"or a ParticleBelief) or an (n, d) array of samples, got {type(belief).__name__}"
+    )
     if samples is None or isinstance(samples, (str, bytes, dict)):
-        raise TypeError(
-            f"belief: expected a belief with samples or an (n, d) array of samples, got "
-            f"{type(belief).__name__}"
-        )
+        raise TypeError(expected)
     try:
         samples = as_float_array(samples, "belief", ndim=2)
     except TypeError:
-        raise TypeError(
-            f"belief: expected a belief with samples or an (n, d) array of samples, got "
-            f"{type(belief).__name__}"
-        ) from None
+        raise TypeError(expected) from None
     if samples.shape[1] != n_features or len(samples) == 0:
         raise ValueError(
             f"belief: expected at least one sample of {n_features} weights (the queries' "
@@ -54,17 +55,17 @@ def _belief_samples(belief, candidates: Choice) -> np.ndarray:
     return samples
 
 
-def score(candidates: Choice, belief: SampleBelief | np.ndarray, acquisition: str, *, rng=None):
+def score(candidates: Choice, belief: Belief | np.ndarray, acquisition: str, *, rng=None):
     """Scores ``(m,)`` of every candidate query under a belief (or raw samples ``(n, d)``).
 
     Args:
         candidates: The pool of unanswered queries (any choice-type feedback).
-        belief: A belief (anything with ``samples``, such as a
-            :class:`~rewardlearn.inference.SampleBelief` or a particle belief) or samples
-            ``(n, d)``, n >= 1.
+        belief: A belief (any :class:`~rewardlearn.inference.Belief`, such as a
+            :class:`~rewardlearn.inference.SampleBelief` or a
+            :class:`~rewardlearn.inference.ParticleBelief`) or samples ``(n, d)``, n >= 1.
         acquisition: A name from :data:`rewardlearn.active.ACQUISITIONS`.
-        rng: Seed or Generator for the acquisitions that draw (``random``, ``thompson``);
-            checked whichever acquisition is used.
+        rng: Seed or Generator, passed to the acquisition (those that draw, such as
+            ``random`` and ``thompson``, use it); checked whichever acquisition is used.
 
     Raises:
         TypeError: If the candidates are not a pool of choice queries, the belief has no
@@ -75,14 +76,15 @@ def score(candidates: Choice, belief: SampleBelief | np.ndarray, acquisition: st
     _check_query(candidates, "candidates")
     samples = _belief_samples(belief, candidates)
     function = _acquisition(acquisition)
-    generator = as_rng(rng)
-    if acquisition in ("random", "thompson"):
-        return function(candidates, samples, rng=generator)
-    return function(candidates, samples)
+    return function(candidates, samples, rng=as_rng(rng))
 
 
 def select(
-    candidates: Choice, belief, acquisition: str = "mutual_information", *, rng=None
+    candidates: Choice,
+    belief: Belief | np.ndarray,
+    acquisition: str = "mutual_information",
+    *,
+    rng=None,
 ) -> tuple[int, Choice]:
     """The best query of the pool by exhaustive search.
 
@@ -105,7 +107,8 @@ class ActiveLearner:
     """Ask, answer, update: active reward learning over a pool of candidate queries.
 
     Attributes:
-        belief: The current belief (replaced after every answer).
+        belief: The current belief, any :class:`~rewardlearn.inference.Belief` (replaced
+            by ``belief.update(answer, rng=rng)`` after every answer).
         candidates: The pool of unanswered queries.
         acquisition: Name of the acquisition function.
         teacher: Anything with ``answer(query)``: a simulated teacher or a person.
@@ -120,7 +123,7 @@ class ActiveLearner:
             acquisition is unknown or ``asked`` holds an index outside the pool.
     """
 
-    belief: SampleBelief
+    belief: Belief
     candidates: Choice
     acquisition: str = "mutual_information"
     teacher: object = None
@@ -131,8 +134,8 @@ class ActiveLearner:
     def __post_init__(self) -> None:
         if not callable(getattr(self.belief, "update", None)):
             raise TypeError(
-                f"belief: expected a belief with samples and update(), got "
-                f"{type(self.belief).__name__}"
+                f"belief: expected a belief (an object with samples (n, d) and "
+                f"update(more_feedback, *, rng)), got {type(self.belief).__name__}"
             )
         _check_query(self.candidates, "candidates")
         _belief_samples(self.belief, self.candidates)

@@ -38,7 +38,8 @@ def active_var(mdp: TabularMDP, samples, policy, *, alpha: float = 0.95) -> Stat
 
     Args:
         mdp: A discounted tabular MDP.
-        samples: ``(n, d)`` posterior samples of the weights.
+        samples: ``(n, d)`` posterior samples of the weights, or a belief (any
+            :class:`~rewardlearn.inference.Belief`), whose samples are used.
         policy: ``(S, A)`` the policy the robot would follow (e.g. optimal for the MAP).
         alpha: Quantile level of the loss.
     """
@@ -46,7 +47,7 @@ def active_var(mdp: TabularMDP, samples, policy, *, alpha: float = 0.95) -> Stat
         raise ValueError("mdp: active_var uses V* of a discounted (infinite-horizon) MDP")
     if isinstance(alpha, (bool, np.bool_)) or not isinstance(alpha, Real) or not 0 < alpha < 1:
         raise ValueError(f"alpha: expected a quantile level in (0, 1), got {alpha!r}")
-    weights = as_float_array(samples, "samples", ndim=2)
+    weights = as_float_array(getattr(samples, "samples", samples), "samples", ndim=2)
     if weights.shape[1] != mdp.n_features or len(weights) == 0:
         raise ValueError(
             f"samples: expected at least one sample of {mdp.n_features} weights (the MDP's "
