@@ -111,3 +111,17 @@ def test_as_many_chains_as_states_and_actions():
     birl = BayesianIRL(n_chains=3, n_samples=30, burn_in=10, random_state=0)
     birl.fit(mdp, [rl.data.Trajectory([0, 1, 2], [0, 1, 2])])
     assert birl.samples_.shape == (30, 2)
+
+
+def test_samples_the_posterior_of_state_action_demonstrations():
+    mdp, _, demos = expert_world(3)
+    birl = BayesianIRL(n_samples=40, burn_in=20, random_state=0).fit(mdp, demos)
+    assert isinstance(birl.feedback_, rl.feedback.StateActionDemonstration)
+    assert birl.feedback_.beta == birl.beta
+    # the warm-started chains carry the log posterior that the inference layer builds
+    value = rl.inference.log_posterior(birl.feedback_, rl.inference.unit_sphere(8))
+    np.testing.assert_allclose(
+        birl.log_posterior_.ravel(), value(birl.chains_.reshape(-1, 8)), rtol=1e-4
+    )
+    tabular = BayesianIRL(reward="tabular", n_samples=8, burn_in=2, random_state=0)
+    assert tabular.fit(mdp, demos).feedback_.n_features == mdp.n_states

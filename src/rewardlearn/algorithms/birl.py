@@ -1,12 +1,15 @@
 """Bayesian IRL by MCMC (Ramachandran & Amir 2007).
 
 The demonstrator picks actions Boltzmann-rationally over the optimal action values of the
-true reward, ``P(a | s, w) = exp(beta Q*_w(s, a)) / sum_b exp(beta Q*_w(s, b))`` (Eq. 2),
-and the posterior over weights is sampled by Metropolis-Hastings: on the unit sphere
-(uniform prior; Gaussian step then renormalise) or by PolicyWalk (one coordinate by a
-fixed step inside a box). Several chains run as one batch: each step solves value
-iteration for every chain's proposal at once, warm-started from the chain's current
-values. All bookkeeping is in log space.
+true reward, ``P(a | s, w) = exp(beta Q*_w(s, a)) / sum_b exp(beta Q*_w(s, b))`` (Eq. 2):
+the demonstrations are one
+:class:`~rewardlearn.feedback.demonstrations.StateActionDemonstration`, and the estimator
+samples its posterior with the chains of :func:`rewardlearn.inference.run_chains`: on the
+unit sphere (uniform prior; Gaussian step then renormalise, the step size adapted during
+burn-in) or by PolicyWalk (one coordinate by a fixed step inside a box). What the
+estimator adds is the planning: every step solves value iteration for every chain's
+proposal at once, warm-started from the values of the chain's current reward, which the
+chains carry as auxiliary data. All bookkeeping is in log space.
 """
 
 from __future__ import annotations
@@ -33,8 +36,8 @@ from rewardlearn.algorithms._base import (
 )
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.feedback.demonstrations import action_counts, boltzmann_log_likelihood
-from rewardlearn.inference import mh
+from rewardlearn.feedback.demonstrations import StateActionDemonstration, boltzmann_log_likelihood
+from rewardlearn.inference import mh, run_chains, unit_sphere
 from rewardlearn.planning import value_iteration
 from rewardlearn.planning._arrays import unambiguous_batch
 
@@ -143,44 +146,25 @@ class BayesianIRL(EstimatorMixin):
                 "horizon (use mdp.replace(horizon=None) with gamma < 1)"
             )
         rng = as_rng(self.random_state, "random_state")
-        counts = action_counts(mdp, demonstrations)
-        phi = reward_features(mdp, self.reward)
-        d = phi.shape[-1]
-
-        def log_density(W, values):
-            inside = np.all(np.abs(W) <= self.bound, axis=1) if self.proposal != "sphere" else None
-            warm = values if self.warm_start else None
-            rewards = unambiguous_batch(mdp, linear_reward(phi, W))
-            result = value_iteration(mdp, rewards, tol=self.tol, V0=warm)
-            log_likelihood = boltzmann_log_likelihood(result.Q, counts, self.beta)
-            if inside is not None:
-                log_likelihood = np.where(inside, log_likelihood, -np.inf)
-            return log_likelihood, result.V
-
-        if self.proposal == "sphere":
-            start = rng.standard_normal((self.n_chains, d))
-            start /= np.linalg.norm(start, axis=1, keepdims=True)
-            propose = mh.sphere_proposal
+        if self.reward == "tabular":
+            mdp = mdp.replace(features=reward_features(mdp, "tabular"), true_weights=None)
+        demonstration = StateActionDemonstration(mdp, demonstrations, beta=self.beta, tol=self.tol)
+        on_sphere = self.proposal == "sphere"
+        d = mdp.n_features
+        if on_sphere:
+            prior = unit_sphere(d)
+            start, propose = prior.sample(rng, self.n_chains), prior.proposal()
         else:
             start = rng.uniform(-self.bound, self.bound, size=(self.n_chains, d))
             propose = mh.box_coordinate_proposal()
-        state = mh.init(start, log_density, step_size=self.step_size)
-        for iteration in range(self.burn_in):
-            state, info = mh.step(rng, state, log_density, propose)
-            if self.proposal == "sphere":
-                state = mh.adapt_step_size(state, info, iteration, target=self.target_acceptance)
-
         per_chain = -(-self.n_samples // self.n_chains)
-        chains = np.empty((self.n_chains, per_chain, d))
-        log_posterior = np.empty((self.n_chains, per_chain))
-        accepted = 0
-        for kept in range(per_chain):
-            for _ in range(self.thin):
-                state, info = mh.step(rng, state, log_density, propose)
-                accepted += int(info.accepted.sum())
-            chains[:, kept] = state.position
-            log_posterior[:, kept] = state.log_density
-
+        run = run_chains(
+            self._log_density(demonstration), propose, start, burn_in=self.burn_in,
+            n_keep=per_chain, thin=self.thin, step_size=self.step_size,
+            target_acceptance=self.target_acceptance if on_sphere else None, rng=rng,
+        )  # fmt: skip
+        chains, log_posterior = run.positions, run.log_density
+        phi = mdp.features
         self.chains_ = chains
         self.log_posterior_ = log_posterior
         self.samples_ = chains.reshape(-1, d)[: self.n_samples]
@@ -190,5 +174,27 @@ class BayesianIRL(EstimatorMixin):
         self.weights_ = self.mean_weights_
         self.reward_ = linear_reward(phi, self.mean_weights_)
         self.policy_ = value_iteration(mdp, self.reward_).policy
-        self.acceptance_rate_ = accepted / (per_chain * self.thin * self.n_chains)
+        self.acceptance_rate_ = run.acceptance_rate
+        self.feedback_ = demonstration
         return self
+
+    def _log_density(self, demonstration: StateActionDemonstration) -> mh.LogDensity:
+        """The log posterior of the demonstrations, planned from each chain's last values.
+
+        ``Q*`` of ``beta r`` is ``beta Q*`` of ``r``, so the reward is planned unscaled and
+        the likelihood is the demonstration's own, ``sum_(s, a) n_sa log softmax(beta
+        Q*(s, .))_a`` (Eq. 2); the uniform prior adds a constant inside its support.
+        """
+        mdp, counts, beta, tol = (demonstration.mdp, demonstration.counts,
+                                  demonstration.beta, demonstration.tol)  # fmt: skip
+        phi, warm, box = mdp.features, self.warm_start, self.proposal != "sphere"
+
+        def log_density(W: np.ndarray, values):
+            rewards = unambiguous_batch(mdp, linear_reward(phi, W))
+            result = value_iteration(mdp, rewards, tol=tol, V0=values if warm else None)
+            value = boltzmann_log_likelihood(result.Q, counts, beta)
+            if box:
+                value = np.where(np.all(np.abs(W) <= self.bound, axis=1), value, -np.inf)
+            return value, result.V
+
+        return log_density

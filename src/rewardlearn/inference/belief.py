@@ -15,147 +15,27 @@ not found the same mode disagree, and R-hat (:meth:`SampleBelief.diagnostics`) s
 
 from __future__ import annotations
 
-from collections.abc import Iterable
 from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 
 from rewardlearn._validation import as_rng, check_positive_int
-from rewardlearn.feedback.base import Feedback
 from rewardlearn.inference import mh
+from rewardlearn.inference.driver import Kernel, sample
+from rewardlearn.inference.target import (  # noqa: F401 - re-exported where they used to live
+    MAX_ELEMENTS,
+    GaussianPrior,
+    SpherePrior,
+    _check_prior,
+    _check_size,
+    _feedback_items,
+    feedback_and_prior,
+    gaussian,
+    log_posterior,
+    unit_sphere,
+)
 
 __all__ = ["GaussianPrior", "SampleBelief", "SpherePrior", "gaussian", "posterior", "unit_sphere"]
-
-
-def _feedback_items(feedback, name: str) -> list[Feedback]:
-    """A Feedback or an iterable of them, as a list; anything else is a TypeError."""
-    if isinstance(feedback, Feedback):
-        return [feedback]
-    if isinstance(feedback, (str, bytes, np.ndarray)) or not isinstance(feedback, Iterable):
-        raise TypeError(
-            f"{name}: expected a Feedback or a sequence of them, got {type(feedback).__name__}"
-        )
-    items = list(feedback)
-    for i, item in enumerate(items):
-        if not isinstance(item, Feedback):
-            raise TypeError(f"{name}: item {i} is a {type(item).__name__}, not a Feedback")
-    return items
-
-
-MAX_ELEMENTS = 10**8
-"""Most numbers a batch of samples may hold (samples x dimensions): 800 MB of float64."""
-
-
-def _check_size(value, name: str, limit: int = MAX_ELEMENTS) -> int:
-    value = check_positive_int(value, name)
-    if value > limit:
-        raise ValueError(f"{name}: expected a positive integer at most {limit:.0e}, got {value}")
-    return value
-
-
-class _SphereFields(NamedTuple):
-    d: int
-
-
-class SpherePrior(_SphereFields):
-    """Uniform prior on the unit sphere in R^d (the scale of a reward is not identifiable).
-
-    Args:
-        d: Dimension, a positive integer.
-    """
-
-    __slots__ = ()
-
-    def __new__(cls, d: int):
-        """Check the dimension."""
-        return super().__new__(cls, _check_size(d, "d", MAX_ELEMENTS))
-
-    def log_density(self, W: np.ndarray) -> np.ndarray:
-        """Constant on the sphere."""
-        return np.zeros(len(W))
-
-    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` uniform points on the sphere."""
-        n = _check_size(n, "n", MAX_ELEMENTS // self.d)
-        points = as_rng(rng).standard_normal((n, self.d))
-        return points / np.linalg.norm(points, axis=1, keepdims=True)
-
-    def proposal(self):
-        """Gaussian step, then back onto the sphere."""
-        return mh.sphere_proposal
-
-
-class _GaussianFields(NamedTuple):
-    d: int
-    scale: float = 1.0
-
-
-class GaussianPrior(_GaussianFields):
-    """Isotropic Gaussian prior ``N(0, scale^2 I)`` on R^d.
-
-    Args:
-        d: Dimension, a positive integer.
-        scale: Standard deviation of each weight, in [1e-100, 1e100] (its square must be a
-            float).
-    """
-
-    __slots__ = ()
-
-    def __new__(cls, d: int, scale: float = 1.0):
-        """Check the dimension and scale."""
-        scale = mh.check_real(scale, "scale", "prior scale", positive=True)
-        if not 1e-100 <= scale <= 1e100:
-            raise ValueError(f"scale: expected a prior scale in [1e-100, 1e100], got {scale}")
-        return super().__new__(cls, _check_size(d, "d", MAX_ELEMENTS), scale)
-
-    def log_density(self, W: np.ndarray) -> np.ndarray:
-        """Up to a constant."""
-        return -0.5 * np.sum(W**2, axis=1) / self.scale**2
-
-    def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``n`` prior draws."""
-        n = _check_size(n, "n", MAX_ELEMENTS // self.d)
-        return self.scale * as_rng(rng).standard_normal((n, self.d))
-
-    def proposal(self):
-        """Gaussian random walk whose step is measured in units of the prior's scale."""
-        scale = self.scale
-
-        def move(rng: np.random.Generator, position: np.ndarray, step_size: np.ndarray):
-            return mh.gaussian_proposal(rng, position, scale * step_size)
-
-        return move
-
-
-def unit_sphere(d: int) -> SpherePrior:
-    """The uniform prior on the unit sphere of R^d."""
-    return SpherePrior(d)
-
-
-def gaussian(d: int, scale: float = 1.0) -> GaussianPrior:
-    """An isotropic Gaussian prior on R^d (``scale`` positive and finite)."""
-    return GaussianPrior(d, scale)
-
-
-def _check_prior(prior, d: int):
-    """The prior to use for ``d``-dimensional feedback (``None`` means the unit sphere)."""
-    if prior is None:
-        return unit_sphere(d)
-    methods = ("log_density", "sample", "proposal")
-    if (
-        isinstance(prior, type)
-        or not all(callable(getattr(prior, name, None)) for name in methods)
-        or isinstance(getattr(prior, "d", None), bool)
-        or not isinstance(getattr(prior, "d", None), (int, np.integer))
-    ):
-        raise TypeError(
-            "prior: expected unit_sphere(d), gaussian(d) or an object with d, log_density, "
-            f"sample and proposal, got {type(prior).__name__}"
-        )
-    if prior.d != d:
-        raise ValueError(f"prior: expected dimension {d} to match the feedback, got {prior.d}")
-    return prior
 
 
 def _log_beta_prior(value) -> tuple[float, float]:
@@ -332,14 +212,8 @@ def posterior(
             not a prior, or a number is given as a string or bool.
         ValueError: If a setting is out of range or the dimensions disagree.
     """
-    items = _feedback_items(feedback, "feedback")
-    if not items:
-        raise ValueError("feedback: expected at least one feedback item")
-    dimensions = {item.n_features for item in items}
-    if len(dimensions) != 1:
-        raise ValueError(f"feedback: items disagree on the number of features {sorted(dimensions)}")
-    d = dimensions.pop()
-    prior = _check_prior(prior, d)
+    items, prior = feedback_and_prior(feedback, prior)
+    d = prior.d
     if not isinstance(infer_beta, (bool, np.bool_)):
         raise TypeError(f"infer_beta: expected True or False, got {infer_beta!r}")
     settings = {
@@ -366,6 +240,15 @@ def posterior(
     return _sample(tuple(items), prior, settings, generator, chains)
 
 
+def _gibbs_kernel() -> Kernel:
+    """:class:`mh.RationalityGibbs` sweeps as a driver kernel; its state is the sampler."""
+
+    def step(rng, sampler: mh.RationalityGibbs, iteration):
+        return sampler, sampler.sweep(rng, iteration)
+
+    return Kernel(step, lambda sampler: (sampler.state().position, sampler.log_density()))
+
+
 def _sample(feedback, prior, settings, rng, chains: mh.GibbsState) -> SampleBelief:
     inferred = settings["infer_beta"]
     sampler = mh.RationalityGibbs(
@@ -373,25 +256,17 @@ def _sample(feedback, prior, settings, rng, chains: mh.GibbsState) -> SampleBeli
         log_beta_prior=settings["log_beta_prior"] if inferred else None,
         ridge=isinstance(prior, GaussianPrior),
     )  # fmt: skip
-    for iteration in range(settings["burn_in"]):
-        sampler.sweep(rng, iteration)
-    n_chains, width = chains.position.shape
-    per_chain = -(-settings["n_samples"] // n_chains)
-    draws = np.empty((n_chains, per_chain, width))
-    densities = np.empty((n_chains, per_chain))
-    accepted = 0
-    for kept in range(per_chain):
-        for _ in range(settings["thin"]):
-            accepted += int(sampler.sweep(rng).sum())
-        draws[:, kept] = sampler.state().position
-        densities[:, kept] = sampler.log_density()
-    pooled, d = draws.reshape(-1, width)[: settings["n_samples"]], prior.d
+    n_keep = -(-settings["n_samples"] // len(chains.position))
+    run = sample(_gibbs_kernel(), sampler, burn_in=settings["burn_in"], n_keep=n_keep,
+                 thin=settings["thin"], rng=rng)  # fmt: skip
+    draws, d = run.positions, prior.d
+    pooled = draws.reshape(-1, draws.shape[2])[: settings["n_samples"]]
     return SampleBelief(
         samples=pooled[:, :d],
         chains=draws[..., :d],
         betas=np.exp(pooled[:, d:]) if inferred else None,
-        log_density=densities,
-        acceptance_rate=accepted / (per_chain * settings["thin"] * n_chains),
+        log_density=run.log_density,
+        acceptance_rate=run.acceptance_rate,
         feedback=tuple(feedback),
         prior=prior,
         settings=settings,

@@ -13,9 +13,13 @@ import numpy as np
 import scipy.optimize
 
 from rewardlearn._validation import as_float_array
-from rewardlearn.feedback.base import Feedback
-from rewardlearn.inference.belief import GaussianPrior, SpherePrior, _check_prior, _feedback_items
 from rewardlearn.inference.mh import check_count, check_real
+from rewardlearn.inference.target import (
+    GaussianPrior,
+    SpherePrior,
+    feedback_and_prior,
+    log_posterior,
+)
 
 __all__ = ["Laplace", "Mode", "laplace", "map_estimate", "torch_map"]
 
@@ -39,31 +43,11 @@ class Laplace(NamedTuple):
         return rng.multivariate_normal(self.mean, self.covariance, size=n)
 
 
-def _items(feedback) -> list[Feedback]:
-    items = _feedback_items(feedback, "feedback")
-    if not items:
-        raise ValueError("feedback: expected at least one feedback item")
-    d = items[0].n_features
-    if any(item.n_features != d for item in items):
-        raise ValueError(f"feedback: every item must have the first one's {d} features")
-    return items
-
-
 def _check_step(step) -> float:
     step = check_real(step, "step", "finite-difference step", positive=True)
     if step > 1.0:
         raise ValueError(f"step: expected a finite-difference step of at most 1, got {step}")
     return step
-
-
-def _log_posterior(items, prior):
-    def value(W: np.ndarray) -> np.ndarray:
-        total = prior.log_density(W)
-        for item in items:
-            total = total + item.log_likelihood(W)
-        return total
-
-    return value
 
 
 def map_estimate(feedback, prior=None, *, x0=None, step: float = 1e-5) -> Mode:
@@ -79,11 +63,10 @@ def map_estimate(feedback, prior=None, *, x0=None, step: float = 1e-5) -> Mode:
     Returns:
         A :class:`Mode`.
     """
-    items = _items(feedback)
-    d = items[0].n_features
-    prior = _check_prior(prior, d)
+    items, prior = feedback_and_prior(feedback, prior)
+    d = prior.d
     step = _check_step(step)
-    value = _log_posterior(items, prior)
+    value = log_posterior(items, prior)
     on_sphere = isinstance(prior, SpherePrior)
 
     def to_weights(theta: np.ndarray) -> np.ndarray:
@@ -122,9 +105,9 @@ def laplace(feedback, prior: GaussianPrior, *, step: float = 1e-4) -> Laplace:
     if not isinstance(prior, GaussianPrior):
         raise ValueError("prior: the Laplace approximation needs a Gaussian prior on R^d")
     step = _check_step(step)
-    items = _items(feedback)
+    items, prior = feedback_and_prior(feedback, prior)
     mode = map_estimate(items, prior)
-    value = _log_posterior(items, prior)
+    value = log_posterior(items, prior)
     d = len(mode.weights)
     eye = step * np.eye(d)
     # f(x + e_i + e_j), f(x + e_i - e_j), f(x - e_i + e_j), f(x - e_i - e_j) for all i, j
@@ -153,7 +136,7 @@ def torch_map(feedback, model, *, steps: int = 500, lr: float = 0.01, weight_dec
     """
     import torch
 
-    items = _items(feedback)
+    items, _ = feedback_and_prior(feedback, None)
     if not all(hasattr(item, "torch_log_likelihood") for item in items):
         raise TypeError("feedback: torch_map needs choice-type feedback with option features")
     if not isinstance(model, torch.nn.Module) or not list(model.parameters()):
