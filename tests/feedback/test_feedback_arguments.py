@@ -374,6 +374,12 @@ def test_the_version_must_be_the_integer_one(tmp_path, version):
         load_feedback(path)
 
 
+class Unsaved(rl.feedback.Improvement, register=False):
+    """A feedback type that declares no record."""
+
+    record_fields = None
+
+
 def test_io_arguments_are_named(tmp_path):
     path = tmp_path / "saved.jsonl"
     item = FEEDBACK["Comparison"]
@@ -389,8 +395,8 @@ def test_io_arguments_are_named(tmp_path):
         save_feedback(path, item)
     with pytest.raises(TypeError, match=r"^feedback\[1\]: expected a feedback item"):
         save_feedback(path, [item, "yes"])
-    with pytest.raises(TypeError, match=r"^feedback\[0\]: saving Improvement"):
-        save_feedback(path, [FEEDBACK["Improvement"]])
+    with pytest.raises(TypeError, match=r"^feedback\[0\]: saving Unsaved is not supported"):
+        save_feedback(path, [Unsaved(np.ones((1, 2)), np.zeros((1, 2)))])
     with pytest.raises(TypeError, match=r"^metadata: expected a dict"):
         save_feedback(path, [item], metadata=["env"])
     with pytest.raises(TypeError, match=r"^metadata: expected JSON-serialisable"):

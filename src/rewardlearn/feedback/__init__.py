@@ -1,10 +1,19 @@
 """Every kind of human feedback as a reward-rational choice (Jeon, Milli & Dragan 2020).
 
 Each type holds its answers and gives ``log_likelihood(W) -> (n,)`` for a batch of weight
-vectors ``W`` ``(n, d)``, and ``choice_log_probabilities(W)`` over its choice set.
+vectors ``W`` ``(n, d)``, and ``choice_log_probabilities(W)`` over its choice set. Every
+type registers itself where it is defined (:func:`feedback_types`) with its record fields,
+by which it is saved and loaded, and its pool fields, by which answers are pooled;
+:func:`rewardlearn.testing.check_feedback` checks that a type keeps these contracts.
 """
 
-from rewardlearn.feedback.base import Feedback, as_weights, log_softmax_choice
+from rewardlearn.feedback.base import (
+    Feedback,
+    Field,
+    as_weights,
+    feedback_types,
+    log_softmax_choice,
+)
 from rewardlearn.feedback.choices import Choice, Comparison, Ranking, WeakComparison
 from rewardlearn.feedback.demonstrations import (
     Demonstration,
@@ -42,6 +51,7 @@ __all__ = [
     "Demonstration",
     "EStop",
     "Feedback",
+    "Field",
     "Improvement",
     "InitialState",
     "MetaChoice",
@@ -56,6 +66,7 @@ __all__ = [
     "boltzmann_log_likelihood",
     "feedback_metadata",
     "feedback_to_text",
+    "feedback_types",
     "load_feedback",
     "log_softmax_choice",
     "save_feedback",

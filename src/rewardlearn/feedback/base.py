@@ -12,13 +12,52 @@ base class and the numerically careful pieces they share.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from typing import ClassVar
 
 import numpy as np
 
 from rewardlearn._validation import as_float_array, check_finite, check_positive_int
 from rewardlearn.feedback._checks import as_chosen
+from rewardlearn.feedback.records import Field, from_json, to_json
 
-__all__ = ["Feedback", "as_weights", "log_softmax_choice"]
+__all__ = ["Feedback", "Field", "as_weights", "feedback_types", "log_softmax_choice"]
+
+_REGISTRY: dict[str, type] = {}
+
+
+def feedback_types() -> dict[str, type]:
+    """Every registered feedback type by name, as saved in the ``type`` of its records.
+
+    A subclass of :class:`Feedback` registers itself when it is defined, unless its name
+    starts with an underscore or it is defined with ``register=False``.
+    """
+    return dict(_REGISTRY)
+
+
+def _register(cls: type) -> None:
+    name = cls.__name__
+    known = _REGISTRY.get(name)
+    if known is not None and (known.__module__, known.__qualname__) != (
+        cls.__module__,
+        cls.__qualname__,
+    ):
+        raise TypeError(
+            f"{name}: a feedback type of this name is already registered, from "
+            f"{known.__module__}; records name their type, so names must be unique"
+        )
+    _REGISTRY[name] = cls
+
+
+def _key_value(value):
+    """A hashable stand-in for a pool-key field: the value, an array's bytes or an identity."""
+    if value is None or isinstance(value, (bool, int, float, str, tuple)):
+        return value
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, np.ndarray):
+        return ("array", value.shape, value.dtype.str, value.tobytes())
+    return ("object", id(value))  # an MDP, say: items pool only within the same one
 
 
 WEIGHT_LIMIT = 1e300
@@ -57,6 +96,29 @@ def largest_row_norm(array: np.ndarray) -> float:
         return 0.0
     with np.errstate(over="ignore"):
         return float(np.abs(array).sum(axis=-1).max())
+
+
+_CHUNK = 262_144
+"""Entries of ``(rows, m)`` margins computed at a time, about 2 MB, to stay in cache."""
+
+
+def _sum_log_sigmoid(weights: np.ndarray, difference: np.ndarray) -> np.ndarray:
+    """``sum_j log sigmoid(w_i . d_j)`` for every row, ``(n, d), (m, d) -> (n,)``.
+
+    Uses ``log sigmoid(x) = min(x, 0) - log1p(exp(-|x|))`` in place, over cache-sized
+    blocks of rows; 1,000 weights over 10,000 comparisons take about 50 ms on 2 cores.
+    """
+    rows = max(1, _CHUNK // max(len(difference), 1))
+    total = np.empty(len(weights))
+    for start in range(0, len(weights), rows):
+        margins = weights[start : start + rows] @ difference.T
+        work = np.abs(margins)
+        np.negative(work, out=work)
+        np.exp(work, out=work)
+        np.log1p(work, out=work)
+        np.minimum(margins, 0.0, out=margins)
+        total[start : start + rows] = margins.sum(axis=1) - work.sum(axis=1)
+    return total
 
 
 def as_weights(W, n_features: int, limit: float | None = None) -> tuple[np.ndarray, bool]:
@@ -142,14 +204,34 @@ class Feedback(ABC):
     """One or more answers of one kind, with a likelihood vectorised over weight samples.
 
     Subclasses define :meth:`choice_log_probabilities` over their choice set (used to check
-    that probabilities sum to one and by simulated teachers to answer) and
-    :meth:`log_likelihood`, the log-probability of the answers actually given.
+    that probabilities sum to one and by simulated teachers to answer),
+    :meth:`log_likelihood`, the log-probability of the answers actually given, and
+    :meth:`answer_indices`, which answers those were.
+
+    Each subclass registers itself by name (see :func:`feedback_types`) and describes
+
+    - its record, ``record_fields``: the :class:`Field` s it is saved as and rebuilt
+      from (``needs_mdp``: rebuilt with the MDP it was given in as first argument);
+    - its pooling, ``pool_fields``: the attributes two items must agree on to be
+      concatenated into one by :meth:`pooled` (None: never pooled).
     """
 
     n_features: int
     beta: float
     _weight_limit = WEIGHT_LIMIT
     """The largest weight magnitude the likelihood takes (see :func:`weight_limit`)."""
+
+    record_fields: ClassVar[tuple[Field, ...] | None] = None
+    """The fields a record of this type holds; None: the type cannot be saved."""
+    needs_mdp: ClassVar[bool] = False
+    """Whether the type is rebuilt from a record with the MDP as its first argument."""
+    pool_fields: ClassVar[tuple[str, ...] | None] = None
+    """Attributes two items must agree on to be pooled; None: items are never pooled."""
+
+    def __init_subclass__(cls, register: bool = True, **kwargs) -> None:
+        super().__init_subclass__(**kwargs)
+        if register and not cls.__name__.startswith("_"):
+            _register(cls)
 
     @abstractmethod
     def choice_log_probabilities(self, W) -> np.ndarray:
@@ -159,9 +241,112 @@ class Feedback(ABC):
     def log_likelihood(self, W) -> np.ndarray:
         """Summed log-probability of the given answers, ``(n,)`` (a float for ``(d,)`` W)."""
 
+    def answer_indices(self) -> tuple[np.ndarray, np.ndarray]:
+        """Which answers were given, as indices into :meth:`choice_log_probabilities`.
+
+        Returns:
+            ``(m,)`` the option picked in each choice set, and ``(m,)`` the weight of its
+            log-probability in :meth:`log_likelihood` (1, or a discount).
+        """
+        raise NotImplementedError(f"{type(self).__name__} does not define answer_indices")
+
+    def to_record(self) -> dict:
+        """The JSON-ready record of this item: its ``type`` and its ``record_fields``.
+
+        Raises:
+            TypeError: If the type declares no record fields.
+        """
+        if self.record_fields is None:
+            raise TypeError(f"saving {type(self).__name__} is not supported (no record_fields)")
+        record = {"type": type(self).__name__}
+        for field in self.record_fields:
+            record[field.name] = to_json(getattr(self, field.attribute or field.name))
+        return record
+
+    @classmethod
+    def from_record(cls, record: dict, mdp=None) -> Feedback:
+        """The item a record of :meth:`to_record` describes.
+
+        Args:
+            record: The record (its ``type`` is not looked at).
+            mdp: The MDP the item was given in, for types with ``needs_mdp``.
+
+        Raises:
+            TypeError: If the type declares no record fields.
+            ValueError: If a required field is missing, the MDP is needed and not given, or
+                a field's value is refused, naming the field.
+        """
+        if cls.record_fields is None:
+            raise TypeError(f"loading {cls.__name__} is not supported (no record_fields)")
+        missing = [f.name for f in cls.record_fields if not f.optional and f.name not in record]
+        if missing:
+            raise ValueError(f"missing field(s) {missing}")
+        if cls.needs_mdp and mdp is None:
+            raise ValueError(f"a {cls.__name__} record needs the mdp it was given in")
+        arguments = {
+            field.name: from_json(record[field.name], field.name, field.kind)
+            for field in cls.record_fields
+            if field.name in record
+        }
+        return cls(mdp, **arguments) if cls.needs_mdp else cls(**arguments)
+
+    def pool_key(self):
+        """What another item must match for the two to be pooled; None: never pooled.
+
+        The type and the value of each of its ``pool_fields`` (an MDP by identity).
+        """
+        if self.pool_fields is None:
+            return None
+        return (type(self), *(_key_value(getattr(self, name)) for name in self.pool_fields))
+
+    @classmethod
+    def pooled(cls, items: Sequence[Feedback]) -> Feedback:
+        """One item whose log-likelihood is the sum of those of ``items``, of equal pool key.
+
+        Raises:
+            TypeError: If the type is never pooled.
+        """
+        raise TypeError(f"{cls.__name__} items are not pooled")
+
     def _weights(self, W) -> tuple[np.ndarray, bool]:
         """:func:`as_weights` with this feedback's features and weight bound."""
         return as_weights(W, self.n_features, self._weight_limit)
 
     def __len__(self) -> int:
         return int(self.n_answers)
+
+
+class _GroundedChoice(Feedback):
+    """Feedback that is a :class:`~rewardlearn.feedback.Choice` over options it builds.
+
+    The options are built from what the person did; the record holds what they did.
+    """
+
+    choice: Feedback
+
+    @property
+    def n_features(self) -> int:
+        """Feature dimension d."""
+        return self.choice.n_features
+
+    @property
+    def n_answers(self) -> int:
+        """Number of answers."""
+        return self.choice.n_answers
+
+    @property
+    def beta(self) -> float:
+        """Rationality."""
+        return self.choice.beta
+
+    def choice_log_probabilities(self, W) -> np.ndarray:
+        """``(n, m, K)`` over the grounded options."""
+        return self.choice.choice_log_probabilities(W)
+
+    def log_likelihood(self, W):
+        """Log-probability of the options the person's feedback grounds to."""
+        return self.choice.log_likelihood(W)
+
+    def answer_indices(self) -> tuple[np.ndarray, np.ndarray]:
+        """The grounded option each answer picks, each of weight 1."""
+        return self.choice.answer_indices()

@@ -7,6 +7,7 @@ for), so an answer set is ``options`` of shape ``(m, K, d)`` with ``chosen`` ``(
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from functools import cached_property
 from typing import ClassVar
@@ -24,9 +25,11 @@ from rewardlearn.feedback._checks import (
 from rewardlearn.feedback.base import (
     Feedback,
     _log_softmax_choice,
+    _sum_log_sigmoid,
     largest_row_norm,
     weight_limit,
 )
+from rewardlearn.feedback.records import Field
 
 __all__ = ["Choice", "Comparison", "Ranking", "WeakComparison"]
 
@@ -37,29 +40,6 @@ def _torch():
     import torch
 
     return torch
-
-
-_CHUNK = 262_144
-"""Entries of ``(rows, m)`` margins computed at a time, about 2 MB, to stay in cache."""
-
-
-def _sum_log_sigmoid(weights: np.ndarray, difference: np.ndarray) -> np.ndarray:
-    """``sum_j log sigmoid(w_i . d_j)`` for every row, ``(n, d), (m, d) -> (n,)``.
-
-    Uses ``log sigmoid(x) = min(x, 0) - log1p(exp(-|x|))`` in place, over cache-sized
-    blocks of rows; 1,000 weights over 10,000 comparisons take about 50 ms on 2 cores.
-    """
-    rows = max(1, _CHUNK // max(len(difference), 1))
-    total = np.empty(len(weights))
-    for start in range(0, len(weights), rows):
-        margins = weights[start : start + rows] @ difference.T
-        work = np.abs(margins)
-        np.negative(work, out=work)
-        np.exp(work, out=work)
-        np.log1p(work, out=work)
-        np.minimum(margins, 0.0, out=margins)
-        total[start : start + rows] = margins.sum(axis=1) - work.sum(axis=1)
-    return total
 
 
 @dataclass(frozen=True, eq=False)
@@ -81,6 +61,8 @@ class Choice(Feedback):
     """Options per answer the type requires (None: any K >= 2)."""
     extra_choices: ClassVar[int] = 0
     """Answers beyond the options themselves (a tie, say)."""
+    record_fields = (Field("options", "numbers"), Field("chosen"), Field("beta", optional=True))
+    pool_fields = ("beta",)
 
     def __post_init__(self) -> None:
         options = as_options(self.options, self.n_options)
@@ -153,6 +135,23 @@ class Choice(Feedback):
         total = _log_softmax_choice(utilities, chosen).sum(axis=1)
         return float(total[0]) if single else total
 
+    def answer_indices(self) -> tuple[np.ndarray, np.ndarray]:
+        """The option picked in each answer, each of weight 1."""
+        chosen = self._answered()
+        return chosen, np.ones(len(chosen))
+
+    def pool_key(self):
+        """Answered choices pool with those of equal type, fields and option shape (K, d)."""
+        key = super().pool_key()
+        return None if key is None or self.chosen is None else (*key, self.options.shape[1:])
+
+    @classmethod
+    def pooled(cls, items: Sequence[Choice]) -> Choice:
+        """The answers of ``items`` (of one pool key) as one item."""
+        options = np.concatenate([item.options for item in items])
+        chosen = np.concatenate([item.chosen for item in items])
+        return replace(items[0], options=options, chosen=chosen)
+
     def answered(self, chosen) -> Choice:
         """The same options with these answers."""
         return replace(self, chosen=chosen)
@@ -194,6 +193,8 @@ class Comparison(Choice):
 
     model: str = "bradley_terry"
     n_options: ClassVar[int] = 2
+    record_fields = (*Choice.record_fields, Field("model", optional=True))
+    pool_fields = ("beta", "model")
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, str) or self.model not in COMPARISON_MODELS:
@@ -267,6 +268,8 @@ class WeakComparison(Choice):
     tie: float = 1.0
     n_options: ClassVar[int] = 2
     extra_choices: ClassVar[int] = 1
+    record_fields = (*Choice.record_fields, Field("tie", optional=True))
+    pool_fields = ("beta", "tie")
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -305,6 +308,8 @@ class Ranking(Choice):
         beta: Rationality.
     """
 
+    pool_fields = None  # rankings of different lengths k are kept apart, as they are
+
     def __post_init__(self) -> None:
         options = as_options(self.options)
         object.__setattr__(self, "options", options)
@@ -337,6 +342,13 @@ class Ranking(Choice):
         weights, single = self._weights(W)
         total = self.log_likelihood_by_answer(weights).sum(axis=1)
         return float(total[0]) if single else total
+
+    def answer_indices(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each ranking's place among the orders of :meth:`choice_log_probabilities`."""
+        order = self._answered()
+        orders = itertools.permutations(range(self.options.shape[1]), order.shape[1])
+        place = {o: i for i, o in enumerate(orders)}
+        return np.array([place[tuple(row)] for row in order.tolist()]), np.ones(len(order))
 
     def torch_log_likelihood(self, returns):
         """The Plackett-Luce likelihood in torch; ``returns`` is ``(m, K)``."""

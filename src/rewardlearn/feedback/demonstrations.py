@@ -21,6 +21,7 @@ from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback._checks import check_mdp, check_rationality, reward_range
 from rewardlearn.feedback.base import Feedback, largest_row_norm, weight_limit
+from rewardlearn.feedback.records import Field
 from rewardlearn.planning import soft_value_iteration, value_iteration
 from rewardlearn.planning._arrays import effective_steps, resolve_horizon, unambiguous_batch
 
@@ -108,6 +109,8 @@ def value_weight_limit(mdp: TabularMDP, beta: float, terms: float, horizon: int 
 
 
 class _DemonstrationBase(Feedback):
+    needs_mdp = True
+
     def __init__(
         self, mdp: TabularMDP, trajectories: Sequence[Trajectory], *, beta: float = 1.0
     ) -> None:
@@ -123,6 +126,13 @@ class _DemonstrationBase(Feedback):
         weights, single = self._weights(W)
         return unambiguous_batch(self.mdp, self.beta * self.mdp.reward(weights)), single
 
+    def _answer_weights(self) -> np.ndarray:
+        return np.ones(len(self.pairs.actions))
+
+    def answer_indices(self) -> tuple[np.ndarray, np.ndarray]:
+        """The action demonstrated at each step, weighted as in :meth:`log_likelihood`."""
+        return self.pairs.actions, self._answer_weights()
+
 
 class Demonstration(_DemonstrationBase):
     """Trajectories chosen among all trajectories, MaxEnt-style.
@@ -136,6 +146,12 @@ class Demonstration(_DemonstrationBase):
         beta: Rationality.
         horizon: Finite horizon; defaults to the MDP's (None: discounted, stationary).
     """
+
+    record_fields = (
+        Field("trajectories", "trajectories"), Field("beta", optional=True),
+        Field("horizon", optional=True),
+    )  # fmt: skip
+    pool_fields = ("mdp", "beta", "horizon")
 
     def __init__(
         self,
@@ -151,6 +167,16 @@ class Demonstration(_DemonstrationBase):
             raise ValueError("trajectories: a demonstration is longer than the horizon")
         terms = 2 * len(self.pairs.states) + 1
         self._weight_limit = value_weight_limit(mdp, self.beta, terms, self.horizon)
+
+    @classmethod
+    def pooled(cls, items: Sequence[Demonstration]) -> Demonstration:
+        """The trajectories of ``items`` (same MDP, rationality and horizon) as one item."""
+        first = items[0]
+        trajectories = [t for item in items for t in item.trajectories]
+        return cls(first.mdp, trajectories, beta=first.beta, horizon=first.horizon)
+
+    def _answer_weights(self) -> np.ndarray:
+        return self.mdp.gamma**self.pairs.steps
 
     def choice_log_probabilities(self, W) -> np.ndarray:
         """``(n, N, A)``: log-probability of every action at each demonstrated step."""
@@ -183,6 +209,11 @@ class StateActionDemonstration(_DemonstrationBase):
         beta: Rationality.
         tol: Value-iteration tolerance.
     """
+
+    record_fields = (
+        Field("trajectories", "trajectories"), Field("beta", optional=True),
+        Field("tol", optional=True),
+    )  # fmt: skip
 
     def __init__(
         self,

@@ -1,8 +1,10 @@
 """Feedback datasets as JSON lines: a header line, then one record per feedback item.
 
-Each record names its ``type`` and holds the fields that type is built from; loading checks
-every record and names the one at fault. Demonstration records store their trajectories
-and need the MDP they were given in. Files are written atomically.
+Each record names its ``type`` and holds the fields that type declares
+(:attr:`~rewardlearn.feedback.Feedback.record_fields`); every registered type is saved
+and loaded through its own ``to_record`` and ``from_record``. Loading checks every record
+and names the one at fault. Types built in an MDP (demonstrations, critiques, ...) store
+what was done in it and need that MDP to load. Files are written atomically.
 """
 
 from __future__ import annotations
@@ -12,16 +14,11 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-import numpy as np
-
+import rewardlearn.feedback.grounded  # noqa: F401  (every built-in type registered)
 from rewardlearn.data.io import atomic_write_text
-from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.feedback._checks import check_mdp
-from rewardlearn.feedback.base import Feedback
-from rewardlearn.feedback.choices import Choice, Comparison, Ranking, WeakComparison
-from rewardlearn.feedback.demonstrations import Demonstration, StateActionDemonstration
-from rewardlearn.feedback.grounded import Critique, EStop
+from rewardlearn.feedback.base import Feedback, feedback_types
 
 __all__ = [
     "FEEDBACK_SCHEMA_VERSION",
@@ -34,36 +31,9 @@ __all__ = [
 FORMAT_NAME = "rewardlearn.feedback"
 FEEDBACK_SCHEMA_VERSION = 1
 
-_CHOICES = {cls.__name__: cls for cls in (Choice, Comparison, WeakComparison, Ranking)}
-_DEMONSTRATIONS = {cls.__name__: cls for cls in (Demonstration, StateActionDemonstration)}
-_EXTRA_FIELDS = {"Comparison": ("model",), "WeakComparison": ("tie",)}
-
 
 def _record(item: Feedback) -> dict:
-    name = type(item).__name__
-    if name in _CHOICES:
-        record = {"type": name, "options": item.options.tolist(), "beta": item.beta}
-        record["chosen"] = None if item.chosen is None else item.chosen.tolist()
-        for extra in _EXTRA_FIELDS.get(name, ()):
-            record[extra] = getattr(item, extra)
-        return record
-    if name in _DEMONSTRATIONS:
-        trajectories = [
-            {"states": t.states.tolist(), "actions": t.actions.tolist()} for t in item.trajectories
-        ]
-        record = {"type": name, "trajectories": trajectories, "beta": item.beta}
-        if name == "Demonstration":
-            record["horizon"] = item.horizon
-        else:
-            record["tol"] = item.tol
-        return record
-    if name == "EStop":
-        return {"type": name, "step_features": item.step_features.tolist(), "stop": item.stop,
-                "beta": item.beta}  # fmt: skip
-    if name == "Critique":
-        return {"type": name, "states": item.states.tolist(), "actions": item.actions.tolist(),
-                "good": item.good.tolist(), "beta": item.beta}  # fmt: skip
-    raise TypeError(f"saving {name} is not supported")
+    return item.to_record()
 
 
 def feedback_to_text(feedback: Sequence[Feedback], *, metadata=None) -> str:
@@ -102,8 +72,8 @@ def save_feedback(path: str | os.PathLike, feedback: Sequence[Feedback], *, meta
 
     Args:
         path: Destination file.
-        feedback: Choices, comparisons, weak comparisons, rankings, demonstrations,
-            E-stops and critiques.
+        feedback: Items of any registered feedback type
+            (:func:`~rewardlearn.feedback.feedback_types`).
         metadata: Optional JSON-serialisable notes (environment name, who answered, ...).
     """
     _check_path(path)
@@ -163,91 +133,16 @@ def feedback_metadata(path: str | os.PathLike) -> dict:
     return metadata if isinstance(metadata, dict) else {}
 
 
-def _require(record: dict, fields: Sequence[str], where: str) -> None:
-    missing = [name for name in fields if name not in record]
-    if missing:
-        raise ValueError(f"{where}: missing field(s) {missing}")
-
-
-def _array(value, name: str, kinds: str, expected: str) -> np.ndarray:
-    """``value`` (a JSON list) as an array whose dtype kind is one of ``kinds``.
-
-    Booleans are not read as numbers, nor floats as indices.
-    """
-    try:
-        array = np.asarray(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected an array of {expected}, got ragged lists") from None
-    if array.dtype.kind not in kinds and not (array.size == 0 and array.dtype.kind == "f"):
-        raise ValueError(f"{name}: expected an array of {expected}, got {array.dtype.name} data")
-    if _holds_bool(value):  # numpy reads [true, 0] as integers
-        raise ValueError(f"{name}: expected an array of {expected}, got booleans")
-    return array.astype(np.int64) if kinds == "iu" else array
-
-
-def _holds_bool(value) -> bool:
-    stack = [value]
-    while stack:
-        item = stack.pop()
-        if isinstance(item, bool):
-            return True
-        if isinstance(item, list):
-            stack.extend(item)
-    return False
-
-
-def _trajectory(value, name: str) -> Trajectory:
-    if not isinstance(value, dict):
-        raise ValueError(f"{name}: expected an object with states and actions")
-    for key in ("states", "actions"):
-        if key not in value:
-            raise ValueError(f"missing field {key!r} in {name}")
-    states = _array(value["states"], f"{name}.states", "iu", "integer state indices")
-    actions = _array(value["actions"], f"{name}.actions", "iu", "integer action indices")
-    return Trajectory(states, actions)
-
-
 def _build(record, mdp: TabularMDP | None, where: str) -> Feedback:
     if not isinstance(record, dict) or not isinstance(record.get("type"), str):
         raise ValueError(f"{where}: expected an object with a 'type'")
+    types = feedback_types()
     name = record["type"]
-    if name in _CHOICES:
-        _require(record, ("options", "chosen"), where)
-        extras = {key: record[key] for key in _EXTRA_FIELDS.get(name, ()) if key in record}
-        return _CHOICES[name](
-            _array(record["options"], "options", "iuf", "numbers"), record["chosen"],
-            beta=record.get("beta", 1.0), **extras,
-        )  # fmt: skip
-    if name in _DEMONSTRATIONS:
-        _require(record, ("trajectories",), where)
-        if mdp is None:
-            raise ValueError(f"{where}: a {name} record needs the mdp it was given in")
-        if not isinstance(record["trajectories"], list):
-            raise ValueError("trajectories: expected a list of trajectories")
-        trajectories = [
-            _trajectory(t, f"trajectories[{i}]") for i, t in enumerate(record["trajectories"])
-        ]
-        options = {"beta": record.get("beta", 1.0)}
-        if name == "Demonstration" and record.get("horizon") is not None:
-            options["horizon"] = record["horizon"]
-        if name == "StateActionDemonstration" and "tol" in record:
-            options["tol"] = record["tol"]
-        return _DEMONSTRATIONS[name](mdp, trajectories, **options)
-    if name == "EStop":
-        _require(record, ("step_features", "stop"), where)
-        return EStop(
-            _array(record["step_features"], "step_features", "iuf", "numbers"), record["stop"],
-            beta=record.get("beta", 1.0),
-        )  # fmt: skip
-    if name == "Critique":
-        _require(record, ("states", "actions", "good"), where)
-        if mdp is None:
-            raise ValueError(f"{where}: a Critique record needs the mdp it was given in")
-        return Critique(
-            mdp, record["states"], record["actions"], record["good"], beta=record.get("beta", 1.0)
-        )
-    known = sorted({*_CHOICES, *_DEMONSTRATIONS, "Critique", "EStop"})
-    raise ValueError(f"{where}: unknown feedback type {name!r} (known: {', '.join(known)})")
+    cls = types.get(name)
+    if cls is None or cls.record_fields is None:
+        known = sorted(key for key, value in types.items() if value.record_fields is not None)
+        raise ValueError(f"{where}: unknown feedback type {name!r} (known: {', '.join(known)})")
+    return cls.from_record(record, mdp)
 
 
 def load_feedback(path: str | os.PathLike, mdp: TabularMDP | None = None) -> list[Feedback]:
@@ -258,7 +153,8 @@ def load_feedback(path: str | os.PathLike, mdp: TabularMDP | None = None) -> lis
 
     Args:
         path: The file.
-        mdp: The MDP that demonstration and critique records were given in.
+        mdp: The MDP that demonstration, critique and other MDP-bound records were given
+            in.
 
     Raises:
         TypeError: If ``path`` is not a path or ``mdp`` is neither None nor a TabularMDP.

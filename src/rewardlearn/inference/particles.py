@@ -17,15 +17,12 @@ generator, an update is deterministic: replaying stored answers rebuilds the sam
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from rewardlearn._validation import as_float_array, as_rng, check_positive_int
 from rewardlearn.feedback.base import Feedback
-from rewardlearn.feedback.choices import Choice, Ranking
-from rewardlearn.feedback.demonstrations import Demonstration
-from rewardlearn.feedback.grounded import Critique
 from rewardlearn.inference import mh
 from rewardlearn.inference.belief import (
     MAX_ELEMENTS,
@@ -66,23 +63,17 @@ def systematic_resample(rng: np.random.Generator, log_weights: np.ndarray) -> np
 
 
 def _pool_key(item: Feedback):
-    if type(item) is Critique:
-        return (Critique, id(item.mdp), item.beta)
-    if type(item) is Demonstration:
-        return (Demonstration, id(item.mdp), item.beta, item.horizon)
-    if type(item) is Ranking or not isinstance(item, Choice) or item.chosen is None:
-        return None  # rankings may differ in length; others are kept as they are
-    extras = tuple((name, getattr(item, name)) for name in ("model", "tie") if hasattr(item, name))
-    return (type(item), item.options.shape[1:], item.beta, extras)
+    return item.pool_key()
 
 
 def pool_feedback(feedback: Sequence[Feedback]) -> list[Feedback]:
     """The same likelihood with fewer items: answers of one kind become one item.
 
-    Answered choices of the same type, number of options, rationality and model are
-    concatenated, and so are critiques and demonstrations in the same MDP (one planning
-    pass then serves them all); everything else is kept as it is. The summed
-    log-likelihood is unchanged.
+    Items whose :meth:`~rewardlearn.feedback.Feedback.pool_key` is equal (the same type
+    and the same value of each of its ``pool_fields``: answered choices of one number of
+    options, rationality and model; critiques and demonstrations in the same MDP, ...)
+    are concatenated by their type's ``pooled``; items of no pool key are kept as they
+    are. The summed log-likelihood is unchanged.
     """
     feedback = _feedback_items(feedback, "feedback")
     groups: dict = {}
@@ -94,29 +85,12 @@ def pool_feedback(feedback: Sequence[Feedback]) -> list[Feedback]:
         else:
             groups.setdefault(key, []).append(item)
     for items in groups.values():
-        first = items[0]
-        if len(items) == 1:
-            kept.append(first)
-        elif type(first) is Critique:
-            kept.append(Critique(
-                first.mdp, *(np.concatenate([getattr(item, name) for item in items])
-                             for name in ("states", "actions", "good")),
-                beta=first.beta,
-            ))  # fmt: skip
-        elif type(first) is Demonstration:
-            trajectories = [t for item in items for t in item.trajectories]
-            kept.append(
-                Demonstration(first.mdp, trajectories, beta=first.beta, horizon=first.horizon)
-            )
-        else:
-            kept.append(_concatenated(items))
+        kept.append(items[0] if len(items) == 1 else _concatenated(items))
     return kept
 
 
-def _concatenated(items: Sequence[Choice]) -> Choice:
-    options = np.concatenate([item.options for item in items])
-    chosen = np.concatenate([item.chosen for item in items])
-    return replace(items[0], options=options, chosen=chosen)
+def _concatenated(items: Sequence[Feedback]) -> Feedback:
+    return type(items[0]).pooled(items)
 
 
 def _log_target(prior, feedback: Sequence[Feedback]):
