@@ -13,12 +13,13 @@ __all__ = ["ask", "export", "serve", "session_arguments", "session_settings"]
 def session_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of a new session (``serve`` and ``ask``)."""
     from rewardlearn.active import ACQUISITIONS
-    from rewardlearn.humans.domains import DOMAINS, QUERY_KINDS
+    from rewardlearn.humans.domains import DOMAINS
+    from rewardlearn.humans.kinds import kind_names
 
     parser.add_argument(
         "--env", default="driver", help=f"query domain: {', '.join(DOMAINS)} or a registered grid"
     )
-    parser.add_argument("--query", default="comparison", choices=QUERY_KINDS)
+    parser.add_argument("--query", default="comparison", choices=kind_names())
     parser.add_argument("--acquisition", default="mutual_information", choices=sorted(ACQUISITIONS))
     parser.add_argument("--queries", type=int, default=20, help="questions per session")
     parser.add_argument("--beta", type=float, default=None, help="rationality of the person")

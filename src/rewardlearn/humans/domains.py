@@ -40,19 +40,36 @@ from rewardlearn.planning._arrays import unambiguous_batch
 from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
 
 __all__ = [
-    "CHOICE_KINDS",
     "DOMAINS",
-    "QUERY_KINDS",
     "DriverDomain",
     "GridDomain",
     "MountainCarDomain",
     "make_domain",
 ]
 
-CHOICE_KINDS = ("comparison", "choice", "ranking")
-"""Queries among trajectories of the pool, chosen by an acquisition function."""
-QUERY_KINDS = (*CHOICE_KINDS, "critique", "estop", "demonstration")
-"""Every kind of query a person can be asked."""
+
+def __getattr__(name: str):
+    """``CHOICE_KINDS`` (pool queries) and ``QUERY_KINDS`` (every kind), from the registry."""
+    from rewardlearn.humans.kinds import KINDS
+    from rewardlearn.humans.kinds.pooled import PoolKind
+
+    if name == "CHOICE_KINDS":
+        return tuple(key for key, kind in KINDS.items() if isinstance(kind, PoolKind))
+    if name == "QUERY_KINDS":
+        return tuple(KINDS)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+class _Offers:
+    """The ``query_kinds`` a domain offers: every registered kind whose needs it meets."""
+
+    @property
+    def query_kinds(self) -> tuple[str, ...]:
+        """Names of the query kinds this domain can show, in the order registered."""
+        from rewardlearn.humans.kinds import offered
+
+        return offered(self)
+
 
 _GRID_ALIASES = {"gridworld": "FeatureGrid-5x5-v0"}
 DOMAINS = ("driver", "gridworld", "mountain_car")
@@ -62,7 +79,7 @@ _PALETTE = ("#e9c46a", "#2a9d8f", "#e76f51", "#8ab17d", "#6d597a", "#f4a261", "#
             "#b5838d")  # fmt: skip
 
 
-class DriverDomain:
+class DriverDomain(_Offers):
     """Random Driver trajectories.
 
     Args:
@@ -72,7 +89,6 @@ class DriverDomain:
 
     name = "driver"
     feature_names = DRIVER_FEATURES
-    query_kinds = CHOICE_KINDS
     default_beta = 1.0
 
     def __init__(self, seed: int = 0, n_trajectories: int = 40) -> None:
@@ -102,7 +118,7 @@ class DriverDomain:
         return f"ends at x={x:+.2f}, y={y:+.2f}, speed {v:.2f}"
 
 
-class GridDomain:
+class GridDomain(_Offers):
     """Paths on a grid world with one-hot (colour) or other state features.
 
     Args:
@@ -114,7 +130,6 @@ class GridDomain:
     """
 
     name = "gridworld"
-    query_kinds = QUERY_KINDS
     default_beta = 5.0
 
     def __init__(
@@ -202,7 +217,7 @@ def _png(frame: np.ndarray) -> str:
     return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
 
 
-class MountainCarDomain:
+class MountainCarDomain(_Offers):
     """MountainCarContinuous-v0 trajectories of held controls, shown as rendered frames.
 
     Args:
@@ -215,7 +230,6 @@ class MountainCarDomain:
 
     name = "mountain_car"
     feature_names = ("final position", "highest position", "mean speed", "effort")
-    query_kinds = CHOICE_KINDS
     default_beta = 1.0
 
     def __init__(

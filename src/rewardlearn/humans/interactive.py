@@ -20,25 +20,17 @@ a restart replaying the answers rebuilds the same belief and the same next query
 
 from __future__ import annotations
 
-import itertools
 import os
 import threading
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from rewardlearn.active.selection import score
-from rewardlearn.active.state_queries import active_var
-from rewardlearn.data.trajectory import Trajectory
-from rewardlearn.feedback.choices import Choice, Ranking, WeakComparison
-from rewardlearn.feedback.demonstrations import Demonstration
-from rewardlearn.feedback.grounded import Critique, EStop
 from rewardlearn.feedback.io import feedback_to_text
 from rewardlearn.humans.answers import InvalidAnswerError, display, is_integer, normalise
-from rewardlearn.humans.domains import CHOICE_KINDS, make_domain
-from rewardlearn.humans.pools import pool as query_pool
-from rewardlearn.humans.pools import pool_members, spread_subset
-from rewardlearn.humans.settings import DEFAULT_SETTINGS, check_settings, query_kinds
+from rewardlearn.humans.domains import make_domain
+from rewardlearn.humans.kinds import get_kind
+from rewardlearn.humans.settings import DEFAULT_SETTINGS, SessionSettings, query_kinds
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
     OutOfOrderAnswerError,
@@ -46,8 +38,6 @@ from rewardlearn.humans.store import (
     UnknownSessionError,
 )
 from rewardlearn.inference.particles import ParticleBelief, particle_belief
-from rewardlearn.planning._arrays import unambiguous_batch
-from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
 
 __all__ = ["DEFAULT_SETTINGS", "InvalidAnswerError", "SessionManager", "query_kinds"]
 
@@ -67,7 +57,7 @@ class _Live:
         used: Pool indices of every query seen (not asked again).
     """
 
-    settings: dict
+    settings: SessionSettings
     belief: ParticleBelief
     last_answered: int = -1
     n_answers: int = 0
@@ -97,7 +87,8 @@ class SessionManager:
         if defaults is not None and not isinstance(defaults, dict):
             raise TypeError(f"defaults: expected a dict of settings, got {type(defaults).__name__}")
         try:
-            self.defaults = check_settings(dict(defaults or {}), draw_seed=False)
+            checked = SessionSettings.from_dict(dict(defaults or {}), draw_seed=False)
+            self.defaults = checked.to_dict()
         except (ValueError, TypeError) as error:
             raise type(error)(f"defaults: {error}") from None
         self._live: dict[str, _Live] = {}
@@ -108,8 +99,8 @@ class SessionManager:
 
     def create(self, **settings) -> str:
         """Start a session; returns its token. Keyword arguments override the defaults."""
-        merged = check_settings({**self.defaults, **settings})
-        token = self.store.create_session(merged)
+        merged = SessionSettings.from_dict({**self.defaults, **settings})
+        token = self.store.create_session(merged.to_dict())
         with self._lock(token):
             self._ensure_query(token, self._session(token))
         return token
@@ -120,20 +111,20 @@ class SessionManager:
         with self._guard:
             return self._locks.setdefault(token, threading.Lock())
 
-    def _domain(self, settings: dict):
-        return make_domain(settings["env"], int(settings["pool_seed"]))
+    def _domain(self, settings: SessionSettings):
+        return make_domain(settings.env, settings.pool_seed)
 
     def domain(self, token: str):
         """The session's query domain: its trajectories and how they are shown."""
         return self._domain(self._settings(token))
 
-    def _settings(self, token: str) -> dict:
+    def _settings(self, token: str) -> SessionSettings:
         """The session's stored settings, checked: a hand-edited record fails here, by name."""
         settings = self.store.settings(token)
         try:
             if not is_integer(settings.get("seed")):
                 raise ValueError("seed: missing or not an integer")
-            return check_settings(settings, draw_seed=False)
+            return SessionSettings.from_dict(settings, draw_seed=False)
         except (ValueError, TypeError) as error:
             raise self.store.record_error(token, f"the settings are unusable ({error})") from None
 
@@ -160,8 +151,8 @@ class SessionManager:
         if live is None:
             settings = self._settings(token)
             belief = particle_belief(
-                len(self._domain(settings).feature_names), n_particles=settings["particles"],
-                moves=settings["moves"], rng=np.random.default_rng([settings["seed"], 0]),
+                len(self._domain(settings).feature_names), n_particles=settings.particles,
+                moves=settings.moves, rng=np.random.default_rng([settings.seed, 0]),
             )  # fmt: skip
             live = _Live(settings, belief)
         for query_id, record in self.store.queries(token, after=live.n_queries - 1):
@@ -173,7 +164,7 @@ class SessionManager:
             if item is None:
                 live.n_skipped += 1
             else:
-                generator = np.random.default_rng([live.settings["seed"], query_id + 1, 1])
+                generator = np.random.default_rng([live.settings.seed, query_id + 1, 1])
                 live.belief = self._read(token, query_id, live.belief.update, item, rng=generator)
             live.last_answered = query_id
             live.n_answers += 1
@@ -183,10 +174,6 @@ class SessionManager:
 
     # -- queries ----------------------------------------------------------------------------
 
-    def _pool(self, settings: dict) -> Choice:
-        return query_pool(settings["env"], int(settings["pool_seed"]), settings["query"],
-                     settings["options"], settings["beta"], settings["tie"])  # fmt: skip
-
     def _ensure_query(self, token: str, live: _Live) -> int | None:
         """The pending query's id, adding the next one if none is pending (None when done).
 
@@ -195,7 +182,7 @@ class SessionManager:
         session is read again and the next query chosen again from what the store holds. So
         None means the store holds an answer to every query the session asks.
         """
-        while live.pending is None and live.n_answers < live.settings["queries"]:
+        while live.pending is None and live.n_answers < live.settings.queries:
             record = self._next_record(live.settings, live.belief, live.n_queries, live.used)
             added = self.store.add_query(token, record, expected_id=live.n_queries)
             if added is None:  # another process added the next query first
@@ -206,40 +193,10 @@ class SessionManager:
                 live.used.add(record["pool_index"])
         return live.pending
 
-    def _next_record(self, settings: dict, belief: ParticleBelief, n_asked: int, used: set) -> dict:
-        kind = settings["query"]
-        rng = np.random.default_rng([settings["seed"], n_asked, 2])
-        domain = self._domain(settings)
-        if kind in CHOICE_KINDS:
-            pool = self._pool(settings)
-            samples = spread_subset(belief.samples, settings["scoring_samples"])
-            scores = score(pool, samples, settings["acquisition"], rng=rng)
-            scores[list(used)] = -np.inf
-            best = int(np.argmax(scores))
-            return {
-                "kind": kind, "pool_index": best,
-                "trajectories": pool_members(settings)[best].tolist(),
-                "features": pool.options[best].tolist(),
-            }  # fmt: skip
-        mdp = domain.mdp
-        if kind == "demonstration":
-            if settings["acquisition"] == "random":
-                start = int(rng.integers(mdp.n_states))
-            else:
-                samples = spread_subset(belief.samples, settings["scoring_samples"])
-                rewards = unambiguous_batch(mdp, mdp.reward(belief.mean()[None]))
-                policy = greedy_policy(value_iteration(mdp, rewards).Q[0])
-                start = active_var(mdp, samples, policy).state
-            return {"kind": kind, "start": start, "horizon": domain.horizon}
-        # critique and E-stop: what the robot would do under one posterior sample
-        weights = belief.samples[rng.integers(len(belief.samples))]
-        Q = value_iteration(mdp, unambiguous_batch(mdp, mdp.reward(weights[None]))).Q[0]
-        path = domain.rollout(greedy_policy(Q), int(rng.integers(mdp.n_states)), rng)
-        return {
-            "kind": kind,
-            "trajectory": {"states": path.states.tolist(), "actions": path.actions.tolist()},
-            "step_features": domain.step_features(path).tolist(),
-        }
+    def _next_record(self, settings: SessionSettings, belief, n_asked: int, used: set) -> dict:
+        rng = np.random.default_rng([settings.seed, n_asked, 2])
+        kind = get_kind(settings.query)
+        return kind.next_record(settings, belief, self._domain(settings), rng, used)
 
     # -- answers ----------------------------------------------------------------------------
 
@@ -301,10 +258,10 @@ class SessionManager:
             query = self._read(token, pending, display, domain, self.store.query(token, pending))
             query["id"] = pending
         return {
-            "env": settings["env"], "query_kind": settings["query"],
-            "acquisition": settings["acquisition"], "answered": live.n_answers - skipped,
-            "skipped": skipped, "total": settings["queries"],
-            "done": pending is None and live.n_answers >= settings["queries"],
+            "env": settings.env, "query_kind": settings.query,
+            "acquisition": settings.acquisition, "answered": live.n_answers - skipped,
+            "skipped": skipped, "total": settings.queries,
+            "done": pending is None and live.n_answers >= settings.queries,
             "features": list(domain.feature_names),
             "estimate": {"mean": belief.mean().tolist(), "low": low.tolist(),
                          "high": high.tolist()},
@@ -313,37 +270,18 @@ class SessionManager:
 
     # -- feedback ---------------------------------------------------------------------------
 
-    def _feedback(self, settings: dict, record: dict, answer):
+    def _feedback(self, settings: SessionSettings, record: dict, answer):
         """The feedback item of a stored answer (None for a skip)."""
-        if record.get("kind") != settings["query"]:
-            raise ValueError(f"kind {record.get('kind')!r} in a {settings['query']} session")
-        item = self._item(settings, record, answer)
-        d = len(self._domain(settings).feature_names)
-        if item is not None and item.n_features != d:
-            raise ValueError(f"{item.n_features} features, the domain has {d}")
-        return item
-
-    def _item(self, settings: dict, record: dict, answer):
+        if record.get("kind") != settings.query:
+            raise ValueError(f"kind {record.get('kind')!r} in a {settings.query} session")
         if answer == {"skip": True}:
             return None
-        kind, beta = record["kind"], settings["beta"]
-        if kind == "comparison":
-            features = np.asarray(record["features"])[None]
-            return WeakComparison(features, [answer["choice"]], beta=beta, tie=settings["tie"])
-        if kind == "choice":
-            return Choice(np.asarray(record["features"])[None], [answer["choice"]], beta=beta)
-        if kind == "ranking":
-            return Ranking(np.asarray(record["features"])[None], [answer["order"]], beta=beta)
-        mdp = self._domain(settings).mdp
-        if kind == "critique":
-            path = record["trajectory"]
-            good = [step not in answer["bad"] for step in range(len(path["states"]))]
-            return Critique(mdp, path["states"], path["actions"], good, beta=beta)
-        if kind == "estop":
-            return EStop(np.asarray(record["step_features"]), answer["stop"], beta=beta)
-        cells = answer["path"]
-        actions = [self._domain(settings).neighbours(a)[b] for a, b in itertools.pairwise(cells)]
-        return Demonstration(mdp, [Trajectory(np.array(cells[:-1]), np.array(actions))], beta=beta)
+        domain = self._domain(settings)
+        item = get_kind(settings.query).feedback(settings, domain, record, answer)
+        d = len(domain.feature_names)
+        if item.n_features != d:
+            raise ValueError(f"{item.n_features} features, the domain has {d}")
+        return item
 
     def feedback(self, token: str) -> list:
         """The session's answers as feedback items (skips left out), in the order asked."""
@@ -360,6 +298,6 @@ class SessionManager:
         domain = self._domain(settings)
         metadata = {
             "source": "rewardlearn session", "env": getattr(domain, "env_id", None) or
-            settings["env"], "query": settings["query"], "features": list(domain.feature_names),
+            settings.env, "query": settings.query, "features": list(domain.feature_names),
         }  # fmt: skip
         return feedback_to_text(self.feedback(token), metadata=metadata)

@@ -1,4 +1,9 @@
-"""Pools of candidate queries: which trajectories each choice-type query shows."""
+"""Pools of candidate queries: which trajectories each pool query shows.
+
+A kind's :meth:`~rewardlearn.humans.kinds.pooled.PoolKind.pool_members` says which subsets
+of the domain's trajectories it asks about, and its
+:meth:`~rewardlearn.humans.kinds.pooled.PoolKind.batch` the feedback object they make.
+"""
 
 from __future__ import annotations
 
@@ -6,7 +11,7 @@ import functools
 
 import numpy as np
 
-from rewardlearn.feedback.choices import Choice, Ranking, WeakComparison
+from rewardlearn.feedback.choices import Choice
 from rewardlearn.humans.domains import make_domain
 
 __all__ = ["members", "pool", "pool_members", "spread_subset"]
@@ -20,27 +25,29 @@ def spread_subset(samples: np.ndarray, k: int) -> np.ndarray:
     return samples[:: -(-len(samples) // k)]
 
 
-def pool_members(settings: dict) -> np.ndarray:
-    """``(m, K)`` trajectory indices of each query of a session's pool."""
-    return members(settings["env"], int(settings["pool_seed"]), settings["query"],
-                    settings["options"])  # fmt: skip
+def pool_members(settings) -> np.ndarray:
+    """``(m, K)`` trajectory indices of each query of a session's pool.
+
+    Args:
+        settings: A :class:`rewardlearn.humans.settings.SessionSettings` or its dict.
+    """
+    values = settings if isinstance(settings, dict) else settings.to_dict()
+    return members(values["env"], int(values["pool_seed"]), values["query"], values["options"])
 
 
 @functools.lru_cache(maxsize=32)
 def members(env: str, pool_seed: int, kind: str, options: int) -> np.ndarray:
     """``(m, K)`` trajectory indices of each query of the pool."""
+    from rewardlearn.humans.kinds import get_kind
+
     n = len(make_domain(env, pool_seed).features)
-    if kind == "comparison":
-        return np.stack(np.triu_indices(n, k=1), axis=1)
-    rng = np.random.default_rng([pool_seed, options])
-    subsets = np.argsort(rng.random((600, n)), axis=1)[:, :options]
-    return np.unique(np.sort(subsets, axis=1), axis=0)
+    return get_kind(kind).pool_members(n, pool_seed, options)
 
 
 @functools.lru_cache(maxsize=32)
 def pool(env, pool_seed, kind, options, beta, tie) -> Choice:
     """The pool of candidate queries as one batched feedback object (answers left out)."""
+    from rewardlearn.humans.kinds import get_kind
+
     features = make_domain(env, pool_seed).features[members(env, pool_seed, kind, options)]
-    if kind == "comparison":
-        return WeakComparison(features, beta=beta, tie=tie)
-    return (Ranking if kind == "ranking" else Choice)(features, beta=beta)
+    return get_kind(kind).batch(features, None, beta, tie)

@@ -1,15 +1,21 @@
-"""Settings of a session with a person: the defaults and the checks a new session passes."""
+"""Settings of a session with a person: the defaults and the checks a new session passes.
+
+:class:`SessionSettings` is the checked, typed form the manager works with; the store keeps
+its :meth:`~SessionSettings.to_dict`, a JSON object, and :func:`check_settings` is the same
+checks on dicts.
+"""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 
 from rewardlearn.active.selection import _acquisition
-from rewardlearn.humans.answers import is_integer
-from rewardlearn.humans.domains import CHOICE_KINDS, QUERY_KINDS, make_domain
-from rewardlearn.humans.pools import members
+from rewardlearn.humans.domains import make_domain
+from rewardlearn.humans.kinds import get_kind, is_integer, kind_names
 
-__all__ = ["DEFAULT_SETTINGS", "check_settings", "query_kinds"]
+__all__ = ["DEFAULT_SETTINGS", "SessionSettings", "check_settings", "query_kinds"]
 
 DEFAULT_SETTINGS = {
     "env": "driver",
@@ -35,12 +41,16 @@ equal"; ``options``: K for choices and rankings; ``particles``: size of the beli
 acquisition function sees; ``pool_seed``: the seed of the domain's trajectories.
 """
 
+_PAIRWISE_ONLY = ("volume_removal_rss17",)  # their formulas need two options
+_LOWEST = {"queries": 1, "particles": 10, "moves": 0, "options": 2, "scoring_samples": 10,
+           "pool_seed": 0}  # fmt: skip
+
 
 def query_kinds(env: str, acquisition: str, pool_seed: int = 0) -> tuple[str, ...]:
     """The kinds of query a session in ``env`` with this acquisition function can ask."""
     kinds = make_domain(env, int(pool_seed)).query_kinds
-    if acquisition == "volume_removal_rss17":  # its formula needs two options
-        return tuple(kind for kind in kinds if kind not in ("choice", "ranking"))
+    if acquisition in _PAIRWISE_ONLY:
+        return tuple(kind for kind in kinds if not get_kind(kind).many_options)
     return kinds
 
 
@@ -53,60 +63,97 @@ def _number(value, name: str) -> float:
     return float(value)
 
 
+@dataclasses.dataclass(frozen=True)
+class SessionSettings:
+    """The checked settings of one session (see :data:`DEFAULT_SETTINGS` for each field).
+
+    Build with :meth:`from_dict`, which checks every field; ``seed`` is None only for
+    defaults that draw one per session.
+    """
+
+    env: str
+    query: str
+    acquisition: str
+    queries: int
+    beta: float
+    tie: float
+    options: int
+    particles: int
+    moves: int
+    scoring_samples: int
+    pool_seed: int
+    seed: int | None = None
+
+    @classmethod
+    def from_dict(cls, settings: dict, *, draw_seed: bool = True) -> SessionSettings:
+        """``settings`` merged over the defaults and checked; ``seed`` drawn if missing.
+
+        Raises:
+            ValueError, TypeError: Naming the first setting at fault.
+        """
+        if not isinstance(settings, dict):
+            raise TypeError(f"settings: expected a dict, got {type(settings).__name__}")
+        unknown = sorted(set(settings) - set(DEFAULT_SETTINGS) - {"seed"}, key=str)
+        if unknown:
+            raise ValueError(
+                f"settings: unknown {unknown}; expected some of {sorted(DEFAULT_SETTINGS)}"
+            )
+        merged = {**DEFAULT_SETTINGS, **settings}
+        for name in ("env", "query", "acquisition"):
+            if not isinstance(merged[name], str):
+                raise TypeError(f"{name}: expected a name, got {type(merged[name]).__name__}")
+        for name, low in _LOWEST.items():
+            if not is_integer(merged[name]) or merged[name] < low:
+                raise ValueError(f"{name}: expected an integer >= {low}, got {merged[name]!r}")
+            merged[name] = int(merged[name])
+        domain = make_domain(merged["env"], merged["pool_seed"])
+        names = kind_names()
+        if merged["query"] not in names:
+            raise ValueError(f"query: expected one of {', '.join(names)}, got {merged['query']!r}")
+        if merged["query"] not in domain.query_kinds:
+            raise ValueError(
+                f"query: the {domain.name} domain offers {', '.join(domain.query_kinds)}, "
+                f"not {merged['query']!r}"
+            )
+        _acquisition(merged["acquisition"])
+        if merged["query"] not in query_kinds(
+            merged["env"], merged["acquisition"], merged["pool_seed"]
+        ):
+            raise ValueError(
+                f"acquisition: {merged['acquisition']} is defined for pairwise queries, not "
+                f"{merged['query']!r}"
+            )
+        if merged["options"] > len(domain.features):
+            raise ValueError(f"options: the pool has only {len(domain.features)} trajectories")
+        if merged["beta"] is None:
+            merged["beta"] = domain.default_beta
+        for name in ("beta", "tie"):
+            merged[name] = _number(merged[name], name)
+        if "seed" not in merged and draw_seed:
+            merged["seed"] = int(np.random.default_rng().integers(2**31))
+        seed = merged.get("seed")
+        if "seed" in merged and not (is_integer(seed) and 0 <= seed < 2**63):
+            raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
+        checked = cls(**{**merged, "seed": None if seed is None else int(seed)})
+        get_kind(checked.query).check_settings(checked, domain)
+        return checked
+
+    def to_dict(self) -> dict:
+        """The settings as the store keeps them (``seed`` left out while None)."""
+        values = dataclasses.asdict(self)
+        if values["seed"] is None:
+            del values["seed"]
+        return values
+
+    def replace(self, **changes) -> SessionSettings:
+        """These settings with ``changes``, checked again."""
+        return SessionSettings.from_dict({**self.to_dict(), **changes}, draw_seed=False)
+
+
 def check_settings(settings: dict, *, draw_seed: bool = True) -> dict:
     """``settings`` merged over the defaults and checked; ``seed`` drawn if missing.
 
     Raises:
         ValueError, TypeError: Naming the first setting at fault.
     """
-    unknown = sorted(set(settings) - set(DEFAULT_SETTINGS) - {"seed"}, key=str)
-    if unknown:
-        raise ValueError(
-            f"settings: unknown {unknown}; expected some of {sorted(DEFAULT_SETTINGS)}"
-        )
-    merged = {**DEFAULT_SETTINGS, **settings}
-    for name in ("env", "query", "acquisition"):
-        if not isinstance(merged[name], str):
-            raise TypeError(f"{name}: expected a name, got {type(merged[name]).__name__}")
-    for name, low in (("queries", 1), ("particles", 10), ("moves", 0), ("options", 2),
-                      ("scoring_samples", 10), ("pool_seed", 0)):  # fmt: skip
-        if not is_integer(merged[name]) or merged[name] < low:
-            raise ValueError(f"{name}: expected an integer >= {low}, got {merged[name]!r}")
-        merged[name] = int(merged[name])
-    domain = make_domain(merged["env"], merged["pool_seed"])
-    if merged["query"] not in QUERY_KINDS:
-        raise ValueError(
-            f"query: expected one of {', '.join(QUERY_KINDS)}, got {merged['query']!r}"
-        )
-    if merged["query"] not in domain.query_kinds:
-        raise ValueError(
-            f"query: the {domain.name} domain offers {', '.join(domain.query_kinds)}, "
-            f"not {merged['query']!r}"
-        )
-    _acquisition(merged["acquisition"])
-    if merged["query"] not in query_kinds(
-        merged["env"], merged["acquisition"], merged["pool_seed"]
-    ):
-        raise ValueError(
-            f"acquisition: {merged['acquisition']} is defined for pairwise queries, not "
-            f"{merged['query']!r}"
-        )
-    if merged["options"] > len(domain.features):
-        raise ValueError(f"options: the pool has only {len(domain.features)} trajectories")
-    if merged["query"] in CHOICE_KINDS:
-        pool_size = len(members(merged["env"], merged["pool_seed"], merged["query"],
-                                merged["options"]))  # fmt: skip
-        if merged["queries"] > pool_size:
-            raise ValueError(
-                f"queries: the pool of {merged['query']} queries holds {pool_size}, "
-                f"fewer than the {merged['queries']} asked for"
-            )
-    if merged["beta"] is None:
-        merged["beta"] = domain.default_beta
-    for name in ("beta", "tie"):
-        merged[name] = _number(merged[name], name)
-    if "seed" not in merged and draw_seed:
-        merged["seed"] = int(np.random.default_rng().integers(2**31))
-    if "seed" in merged and not (is_integer(merged["seed"]) and 0 <= merged["seed"] < 2**63):
-        raise ValueError(f"seed: expected a non-negative integer, got {merged['seed']!r}")
-    return merged
+    return SessionSettings.from_dict(settings, draw_seed=draw_seed).to_dict()

@@ -1,0 +1,52 @@
+"""Query kinds for people as plugins: one module per kind, registered where it is defined.
+
+To add a kind, write a :class:`QueryKind` subclass in a module of this package, register an
+instance, import the module below, and write ``web/static/kinds/{name}.js`` for the page.
+The session manager, answers, settings, the terminal and the page find it by name.
+"""
+
+import importlib
+
+from rewardlearn.humans.kinds.base import (
+    KINDS,
+    InvalidAnswerError,
+    QueryKind,
+    check_fields,
+    check_index,
+    get_kind,
+    is_integer,
+    register,
+)
+
+_BUILT_IN = ("comparison", "choice", "ranking", "critique", "estop", "demonstration")
+"""The kinds shipped, imported (and so registered) in this order."""
+for _name in _BUILT_IN:
+    importlib.import_module(f"rewardlearn.humans.kinds.{_name}")
+
+__all__ = [
+    "KINDS",
+    "InvalidAnswerError",
+    "QueryKind",
+    "check_fields",
+    "check_index",
+    "get_kind",
+    "is_integer",
+    "kind_names",
+    "offered",
+    "register",
+]
+
+
+def kind_names(*, many_options: bool | None = None) -> tuple[str, ...]:
+    """Names of the registered kinds, in the order registered.
+
+    Args:
+        many_options: If given, only the kinds whose ``many_options`` is this.
+    """
+    return tuple(name for name, kind in KINDS.items()
+                 if many_options is None or kind.many_options == many_options)  # fmt: skip
+
+
+def offered(domain) -> tuple[str, ...]:
+    """Names of the kinds ``domain`` can show, in the order registered."""
+    return tuple(name for name, kind in KINDS.items() if kind.offered_in(domain))

@@ -1,0 +1,87 @@
+"""Queries among trajectories of the domain's pool, chosen by an acquisition function."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rewardlearn.active.selection import score
+from rewardlearn.humans.kinds.base import QueryKind
+from rewardlearn.humans.kinds.sketch import LETTERS, sketch_driver, sketch_grid
+
+__all__ = ["PoolKind"]
+
+
+class PoolKind(QueryKind):
+    """A query showing K trajectories of the pool; the answer picks or orders them.
+
+    Records hold ``pool_index`` (never asked twice), the trajectories' indices and their
+    features ``(K, d)``. Subclasses set :attr:`feedback_type` and the answer's checks.
+
+    Attributes:
+        feedback_type: The feedback class of the pool and of an answer.
+    """
+
+    needs = ("features", "display", "text")
+    feedback_type = None
+
+    def pool_members(self, n: int, pool_seed: int, options: int) -> np.ndarray:
+        """``(m, K)`` trajectory indices of each query of a pool of ``n`` trajectories."""
+        rng = np.random.default_rng([pool_seed, options])
+        subsets = np.argsort(rng.random((600, n)), axis=1)[:, :options]
+        return np.unique(np.sort(subsets, axis=1), axis=0)
+
+    def batch(self, features: np.ndarray, chosen, beta: float, tie: float):
+        """The feedback object of ``(m, K, d)`` options and their answers (None: unasked)."""
+        return self.feedback_type(features, chosen, beta=beta)
+
+    def check_settings(self, settings, domain) -> None:
+        """Refuse a session asking more queries than the pool holds."""
+        from rewardlearn.humans.pools import members
+
+        pool_size = len(members(settings.env, settings.pool_seed, self.name, settings.options))
+        if settings.queries > pool_size:
+            raise ValueError(
+                f"queries: the pool of {self.name} queries holds {pool_size}, "
+                f"fewer than the {settings.queries} asked for"
+            )
+
+    def next_record(self, settings, belief, domain, rng, used: set) -> dict:
+        """The pool's query the acquisition function scores highest, of those not asked."""
+        from rewardlearn.humans.pools import pool, pool_members, spread_subset
+
+        candidates = pool(settings.env, settings.pool_seed, self.name, settings.options,
+                          settings.beta, settings.tie)  # fmt: skip
+        samples = spread_subset(belief.samples, settings.scoring_samples)
+        scores = score(candidates, samples, settings.acquisition, rng=rng)
+        scores[list(used)] = -np.inf
+        best = int(np.argmax(scores))
+        return {
+            "kind": self.name, "pool_index": best,
+            "trajectories": pool_members(settings)[best].tolist(),
+            "features": candidates.options[best].tolist(),
+        }  # fmt: skip
+
+    def display(self, domain, record: dict) -> dict:
+        """The options as the domain shows them, and a line of text for each."""
+        members = record["trajectories"]
+        return {
+            "kind": self.name, "options": [domain.display(i) for i in members],
+            "texts": [domain.text(i) for i in members],
+        }  # fmt: skip
+
+    def feedback(self, settings, domain, record: dict, answer: dict):
+        """One answered query of the feedback type."""
+        features = np.asarray(record["features"])[None]
+        return self.batch(features, [answer[self.field]], settings.beta, settings.tie)
+
+    def render(self, query: dict, domain) -> list[str]:
+        """The question, each option's line of text, then a sketch of them (Driver, grid)."""
+        lines = [self.question]
+        lines += [f"  {LETTERS[i]} ({i + 1}): {text}" for i, text in enumerate(query["texts"])]
+        if domain.describe()["kind"] == "driver":
+            lines.extend(sketch_driver(domain, query["options"]))
+        elif domain.describe()["kind"] == "grid":
+            for i, option in enumerate(query["options"]):
+                lines.append(f"{LETTERS[i]}:")
+                lines.extend(sketch_grid(domain, option["cells"]))
+        return lines
