@@ -17,6 +17,7 @@ outside the package's static folder and the session store is read or written.
 
 import json
 import logging
+import mimetypes
 import os
 import time
 from importlib import resources
@@ -61,6 +62,11 @@ def _import_fastapi():
             f"the web page needs the 'web' extra: pip install 'rewardlearn[web]' ({error})"
         ) from None
     return fastapi
+
+
+# the page's scripts are ES modules, which browsers run only when served as JavaScript; some
+# systems' MIME tables say otherwise for .js
+mimetypes.add_type("text/javascript", ".js")
 
 
 def _static() -> Path:
