@@ -45,3 +45,15 @@ def test_laplace_matches_the_sampled_posterior():
     )
     with pytest.raises(ValueError, match="needs a Gaussian prior"):
         laplace(feedback, unit_sphere(2))
+
+
+def test_the_mode_maximises_the_shared_log_posterior():
+    _, feedback = answers(4, 30, 3)
+    for prior in (unit_sphere(3), gaussian(3, 0.5)):
+        mode = map_estimate([feedback, feedback], prior)
+        value = rl.inference.log_posterior([feedback, feedback], prior)
+        assert mode.log_posterior == pytest.approx(value(mode.weights[None])[0], rel=1e-12)
+        draws = prior.sample(np.random.default_rng(0), 200)
+        assert mode.log_posterior >= value(draws).max()
+    with pytest.raises(ValueError, match="disagree on the number of features"):
+        map_estimate([feedback, answers(0, 5, 2)[1]])

@@ -1,9 +1,10 @@
 """Sample-based beliefs over reward weights, from any mix of feedback.
 
 ``posterior(feedback, prior)`` runs batched Metropolis-Hastings chains (see
-:mod:`rewardlearn.inference.mh`) on ``log prior(w) + sum_f f.log_likelihood(w)``: on the
-unit sphere under a uniform prior, or in R^d under a Gaussian prior. The step size adapts
-towards a target acceptance rate during burn-in only. ``belief.update(more)`` continues
+:mod:`rewardlearn.inference.mh`, driven by :func:`rewardlearn.inference.driver.sample`) on
+``log prior(w) + sum_f f.log_likelihood(w)`` (:func:`log_posterior`): on the unit sphere
+under a uniform prior, or in R^d under a Gaussian prior. The step size adapts towards a
+target acceptance rate during burn-in only. ``belief.update(more)`` continues
 the chains from where they stopped, with the new feedback added, so a belief that grows
 one answer at a time needs only a short burn-in per answer.
 
