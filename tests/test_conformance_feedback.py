@@ -1,5 +1,6 @@
 """Every registered feedback type passes ``check_feedback``, and the check catches each trap."""
 
+import json
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,6 +26,8 @@ from rewardlearn.feedback import (
     StateActionDemonstration,
     WeakComparison,
     feedback_types,
+    load_feedback,
+    save_feedback,
 )
 from rewardlearn.inference import pool_feedback
 from rewardlearn.testing import check_feedback
@@ -101,6 +104,22 @@ def test_pooling_keeps_the_summed_log_likelihood(seed):
     W = rng.normal(size=(6, D)) * 0.5
     total = sum(item.log_likelihood(W) for item in items)
     np.testing.assert_allclose(sum(item.log_likelihood(W) for item in pooled), total, rtol=1e-9)
+
+
+def test_a_file_of_every_type_loads_with_the_same_likelihoods(tmp_path):
+    items = [item for group in instances().values() for item in group]
+    path = tmp_path / "every.jsonl"
+    save_feedback(path, items)
+    loaded = load_feedback(path, mdp=MDP)
+    W = np.random.default_rng(0).normal(size=(4, MDP.n_features)) * 0.5
+    assert [type(item) for item in loaded] == [type(item) for item in items]
+    for before, after in zip(items, loaded, strict=True):
+        np.testing.assert_allclose(after.log_likelihood(W), before.log_likelihood(W))
+    path.write_text(
+        json.dumps({"format": "rewardlearn.feedback", "version": 1}) + '\n{"type": "Gesture"}\n'
+    )
+    with pytest.raises(ValueError, match=r"line 2: unknown feedback type 'Gesture' .*ProxyReward"):
+        load_feedback(path)
 
 
 # Traps: each type below breaks one contract, and check_feedback must say which.
