@@ -45,6 +45,10 @@ def test_pages_and_static_files_are_served(tmp_path):
     token, _ = start(client)
     assert client.get(f"/s/{token}").status_code == 200
     assert client.get("/static/session.js").status_code == 200
+    for script in ("session.js", "draw.js", "kinds/comparison.js", "kinds/demonstration.js"):
+        served = client.get(f"/static/{script}")  # ES modules run only when served as JS
+        assert served.status_code == 200, script
+        assert served.headers["content-type"].startswith("text/javascript"), script
     assert client.get("/api/config").json()["query_kinds"] == ["comparison", "choice", "ranking"]
     assert client.get(f"/api/sessions/{token}").headers["cache-control"] == "no-store"
 

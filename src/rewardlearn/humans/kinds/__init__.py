@@ -7,34 +7,16 @@ The session manager, answers, settings, the terminal and the page find it by nam
 
 import importlib
 
-from rewardlearn.humans.kinds.base import (
-    KINDS,
-    InvalidAnswerError,
-    QueryKind,
-    check_fields,
-    check_index,
-    get_kind,
-    is_integer,
-    register,
-)
+from rewardlearn.humans.kinds.base import *  # noqa: F403  (the kinds' base, re-exported)
+from rewardlearn.humans.kinds.base import KINDS
+from rewardlearn.humans.kinds.base import __all__ as _base_all
 
 _BUILT_IN = ("comparison", "choice", "ranking", "critique", "estop", "demonstration")
 """The kinds shipped, imported (and so registered) in this order."""
 for _name in _BUILT_IN:
     importlib.import_module(f"rewardlearn.humans.kinds.{_name}")
 
-__all__ = [
-    "KINDS",
-    "InvalidAnswerError",
-    "QueryKind",
-    "check_fields",
-    "check_index",
-    "get_kind",
-    "is_integer",
-    "kind_names",
-    "offered",
-    "register",
-]
+__all__ = [*_base_all, "kind_names", "offered"]
 
 
 def kind_names(*, many_options: bool | None = None) -> tuple[str, ...]:

@@ -117,6 +117,11 @@ class QueryKind:
         """
         raise NotImplementedError
 
+    def answered(self, answer):
+        """The value of the answer's one field, after checking it has only that field."""
+        check_fields(answer, {self.field})
+        return answer[self.field]
+
     def refuse(self) -> ValueError:
         """The error for text that is not an answer to this kind."""
         return ValueError(f"type {self.help}")

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from rewardlearn.feedback.choices import Choice
-from rewardlearn.humans.kinds.base import check_fields, check_index, register
+from rewardlearn.humans.kinds.base import check_index, register
 from rewardlearn.humans.kinds.pooled import PoolKind
 from rewardlearn.humans.kinds.sketch import numbers
 
@@ -22,9 +22,8 @@ class ChoiceKind(PoolKind):
 
     def normalise(self, domain, record: dict, answer) -> dict:
         """The option's index."""
-        check_fields(answer, {"choice"})
-        return {"choice": check_index(answer["choice"], len(record["trajectories"]),
-                                      "answer.choice")}  # fmt: skip
+        K = len(record["trajectories"])
+        return {"choice": check_index(self.answered(answer), K, "answer.choice")}
 
     def parse(self, text: str, query: dict, domain) -> dict:
         """One option number, counted from 1."""

@@ -7,7 +7,7 @@ from typing import ClassVar
 import numpy as np
 
 from rewardlearn.feedback.choices import WeakComparison
-from rewardlearn.humans.kinds.base import InvalidAnswerError, check_fields, is_integer, register
+from rewardlearn.humans.kinds.base import InvalidAnswerError, is_integer, register
 from rewardlearn.humans.kinds.pooled import PoolKind
 
 __all__ = ["ComparisonKind"]
@@ -33,8 +33,7 @@ class ComparisonKind(PoolKind):
 
     def normalise(self, domain, record: dict, answer) -> dict:
         """0 (first), 1 (second) or 2 (about equal)."""
-        check_fields(answer, {"choice"})
-        choice = answer["choice"]
+        choice = self.answered(answer)
         if choice == "equal" and isinstance(choice, str):
             return {"choice": 2}
         if not (is_integer(choice) and choice in (0, 1)):

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from rewardlearn.feedback.grounded import Critique
-from rewardlearn.humans.kinds.base import InvalidAnswerError, check_fields, check_index, register
+from rewardlearn.humans.kinds.base import InvalidAnswerError, check_index, register
 from rewardlearn.humans.kinds.paths import RobotPathKind
 from rewardlearn.humans.kinds.sketch import numbers
 
@@ -20,8 +20,7 @@ class CritiqueKind(RobotPathKind):
 
     def normalise(self, domain, record: dict, answer) -> dict:
         """The bad steps, sorted."""
-        check_fields(answer, {"bad"})
-        bad, T = answer["bad"], len(record["trajectory"]["states"])
+        bad, T = self.answered(answer), self.steps(record)
         if not isinstance(bad, list):
             raise InvalidAnswerError("answer.bad: expected a list of step indices")
         return {"bad": sorted({check_index(step, T, "answer.bad") for step in bad})}

@@ -12,7 +12,6 @@ from rewardlearn.feedback.demonstrations import Demonstration
 from rewardlearn.humans.kinds.base import (
     InvalidAnswerError,
     QueryKind,
-    check_fields,
     check_index,
     register,
 )
@@ -57,8 +56,7 @@ class DemonstrationKind(QueryKind):
 
     def normalise(self, domain, record: dict, answer) -> dict:
         """The cells, checked to be a connected path from the start."""
-        check_fields(answer, {"path"})
-        path, horizon = answer["path"], record["horizon"]
+        path, horizon = self.answered(answer), record["horizon"]
         n_states = domain.mdp.n_states
         if not isinstance(path, list) or not 2 <= len(path) <= horizon + 1:
             raise InvalidAnswerError(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from rewardlearn.feedback.grounded import EStop
-from rewardlearn.humans.kinds.base import check_fields, check_index, register
+from rewardlearn.humans.kinds.base import check_index, register
 from rewardlearn.humans.kinds.paths import RobotPathKind
 from rewardlearn.humans.kinds.sketch import numbers
 
@@ -22,8 +22,7 @@ class EStopKind(RobotPathKind):
 
     def normalise(self, domain, record: dict, answer) -> dict:
         """The step index, or None."""
-        check_fields(answer, {"stop"})
-        stop, T = answer["stop"], len(record["trajectory"]["states"])
+        stop, T = self.answered(answer), self.steps(record)
         return {"stop": None if stop is None else check_index(stop, T, "answer.stop")}
 
     def feedback(self, settings, domain, record: dict, answer: dict):

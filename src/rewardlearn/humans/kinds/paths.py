@@ -31,10 +31,15 @@ class RobotPathKind(QueryKind):
             "step_features": domain.step_features(path).tolist(),
         }
 
+    @staticmethod
+    def steps(record: dict) -> int:
+        """Steps of the record's path."""
+        return len(record["trajectory"]["states"])
+
     def display(self, domain, record: dict) -> dict:
         """The path's cells and its number of steps."""
         states = record["trajectory"]["states"]
-        return {"kind": self.name, "trajectory": {"cells": states}, "steps": len(states)}
+        return {"kind": self.name, "trajectory": {"cells": states}, "steps": self.steps(record)}
 
     def render(self, query: dict, domain) -> list[str]:
         """The question and the path on the grid."""

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from rewardlearn.feedback.choices import Ranking
-from rewardlearn.humans.kinds.base import InvalidAnswerError, check_fields, check_index, register
+from rewardlearn.humans.kinds.base import InvalidAnswerError, check_index, register
 from rewardlearn.humans.kinds.pooled import PoolKind
 from rewardlearn.humans.kinds.sketch import numbers
 
@@ -22,8 +22,7 @@ class RankingKind(PoolKind):
 
     def normalise(self, domain, record: dict, answer) -> dict:
         """The order as option indices."""
-        check_fields(answer, {"order"})
-        order, K = answer["order"], len(record["trajectories"])
+        order, K = self.answered(answer), len(record["trajectories"])
         if not isinstance(order, list) or not 1 <= len(order) <= K:
             raise InvalidAnswerError(f"answer.order: expected a list of 1 to {K} option indices")
         order = [check_index(value, K, "answer.order") for value in order]

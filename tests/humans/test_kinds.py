@@ -1,0 +1,103 @@
+"""Query kinds for people as plugins: the registry, each kind's page module, new kinds."""
+
+import dataclasses
+import re
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rewardlearn.feedback import Choice
+from rewardlearn.humans import SessionManager
+from rewardlearn.humans.domains import QUERY_KINDS, make_domain
+from rewardlearn.humans.kinds import KINDS, QueryKind, get_kind, kind_names, offered, register
+from rewardlearn.humans.kinds.choice import ChoiceKind
+from rewardlearn.humans.settings import DEFAULT_SETTINGS, SessionSettings, check_settings
+from rewardlearn.humans.terminal import HELP, parse, render
+
+STATIC = Path(str(resources.files("rewardlearn.web") / "static"))
+
+
+def test_the_shipped_kinds_are_registered_in_order_and_offered_where_they_can_be_shown():
+    assert kind_names() == QUERY_KINDS == (
+        "comparison", "choice", "ranking", "critique", "estop", "demonstration"
+    )  # fmt: skip
+    assert kind_names(many_options=True) == ("choice", "ranking")
+    assert offered(make_domain("driver")) == ("comparison", "choice", "ranking")
+    assert make_domain("gridworld").query_kinds == QUERY_KINDS
+    assert dict(HELP) == {name: kind.help for name, kind in KINDS.items()}
+
+
+@pytest.mark.parametrize("name", list(KINDS))
+def test_every_kind_has_a_page_module_with_its_prompt_hint_and_renderer(name):
+    source = (STATIC / "kinds" / f"{name}.js").read_text()
+    for export in ("export const prompt", "export const hint", "export function render("):
+        assert export in source, (name, export)
+    assert re.search(r'from "\.\./draw\.js"', source)
+
+
+def test_unknown_and_duplicate_kinds_are_refused_by_name():
+    with pytest.raises(ValueError, match="kind: expected one of comparison"):
+        get_kind("rating")
+    with pytest.raises(ValueError, match="kind: expected one of"):
+        get_kind(3)
+    with pytest.raises(ValueError, match="kind: name 'choice'"):
+        register(ChoiceKind())
+    with pytest.raises(TypeError, match="kind: expected a QueryKind"):
+        register("choice")
+
+
+def test_settings_are_a_frozen_checked_dataclass_stored_as_the_same_dict():
+    stored = check_settings({"env": "gridworld", "query": "estop", "seed": 4})
+    settings = SessionSettings.from_dict(stored, draw_seed=False)
+    assert settings.to_dict() == stored and list(settings.to_dict()) == list(stored)
+    assert list(stored) == [*DEFAULT_SETTINGS, "seed"] and stored["beta"] == 5.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        settings.queries = 3
+    assert settings.replace(queries=3).queries == 3
+    assert "seed" not in check_settings({}, draw_seed=False)
+    with pytest.raises(ValueError, match="queries: expected an integer >= 1"):
+        settings.replace(queries=0)
+    with pytest.raises(TypeError, match="settings: expected a dict"):
+        SessionSettings.from_dict([("env", "driver")])
+    with pytest.raises(ValueError, match="query: the driver domain offers"):
+        check_settings({"query": "critique"})
+    with pytest.raises(ValueError, match="queries: the pool of choice queries holds"):
+        check_settings({"query": "choice", "queries": 10_000})
+
+
+class BestOfTwo(ChoiceKind):
+    """A kind written outside the package: the better of two, with no tie."""
+
+    name = "best_of_two"
+    many_options = False
+    question = "Which of the two is better?"
+
+    def pool_members(self, n, pool_seed, options):
+        return np.stack(np.triu_indices(n, k=1), axis=1)
+
+
+@pytest.fixture
+def best_of_two():
+    kind = register(BestOfTwo())
+    yield kind
+    del KINDS[kind.name]
+
+
+def test_a_new_kind_is_asked_answered_typed_and_exported_with_no_other_change(
+    best_of_two, tmp_path
+):
+    assert isinstance(best_of_two, QueryKind)
+    assert make_domain("driver").query_kinds[-1] == "best_of_two"
+    manager = SessionManager(tmp_path / "s.db", {"queries": 3})
+    token = manager.create(query="best_of_two", seed=1)
+    state = manager.state(token)
+    domain = manager.domain(token)
+    assert state["query"]["kind"] == "best_of_two" and len(state["query"]["options"]) == 2
+    assert "Which of the two is better?" in render(state, domain)
+    state = manager.answer(token, state["query"]["id"], parse("2", state["query"], domain))
+    state = manager.answer(token, state["query"]["id"], {"skip": True})
+    (item,) = manager.feedback(token)
+    assert type(item) is Choice and item.chosen.tolist() == [1]
+    assert '"query": "best_of_two"' in manager.export(token)
