@@ -32,10 +32,6 @@ FORMAT_NAME = "rewardlearn.feedback"
 FEEDBACK_SCHEMA_VERSION = 1
 
 
-def _record(item: Feedback) -> dict:
-    return item.to_record()
-
-
 def feedback_to_text(feedback: Sequence[Feedback], *, metadata=None) -> str:
     """The JSON-lines text :func:`save_feedback` writes (for sending over a network, say).
 
@@ -61,7 +57,7 @@ def feedback_to_text(feedback: Sequence[Feedback], *, metadata=None) -> str:
         if not isinstance(item, Feedback):
             raise TypeError(f"feedback[{i}]: expected a feedback item, got {type(item).__name__}")
         try:
-            lines.append(json.dumps(_record(item), allow_nan=False))
+            lines.append(json.dumps(item.to_record(), allow_nan=False))
         except TypeError as error:
             raise TypeError(f"feedback[{i}]: {error}") from None
     return "\n".join(lines) + "\n"
