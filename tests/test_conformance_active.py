@@ -22,7 +22,7 @@ from rewardlearn.active import (
 )
 from rewardlearn.feedback import Comparison
 from rewardlearn.humans.teachers import BoltzmannTeacher
-from rewardlearn.inference import Belief, ParticleBelief, SampleBelief, particle_belief, posterior
+from rewardlearn.inference import Belief, ParticleBelief, particle_belief, posterior
 from rewardlearn.testing import check_acquisition, check_belief
 
 D = 3
@@ -48,12 +48,6 @@ def test_particle_beliefs_keep_the_protocol():
     check_belief(belief.update(answered(seed=1), rng=0), [answered(2, seed=2)], rng=3)
 
 
-@pytest.mark.xfail(
-    not hasattr(SampleBelief, "n_features"),
-    reason="SampleBelief has no n_features yet, and update([]) samples further",
-    raises=AssertionError,
-    strict=True,
-)
 def test_sample_beliefs_keep_the_protocol():
     belief = posterior(answered(), n_samples=200, burn_in=50, rng=0)
     check_belief(belief, answered(seed=1))

@@ -79,6 +79,11 @@ class SampleBelief:
     _state: mh.GibbsState = field(repr=False)
     beta_chains: np.ndarray | None = field(default=None, repr=False)
 
+    @property
+    def n_features(self) -> int:
+        """Feature dimension d."""
+        return self.samples.shape[1]
+
     def mean(self) -> np.ndarray:
         """Posterior mean of the weights ``(d,)``."""
         return self.samples.mean(axis=0)
@@ -147,6 +152,8 @@ class SampleBelief:
         else:
             settings["burn_in"] = mh.check_count(burn_in, "burn_in")
         generator = as_rng(rng)
+        if not more:  # nothing new to condition on: the same posterior
+            return self
         chains = self._state
         if settings["infer_beta"] and more:
             n = len(chains.position)

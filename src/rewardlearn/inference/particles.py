@@ -31,6 +31,8 @@ from rewardlearn.inference.belief import (
     _feedback_items,
     unit_sphere,
 )
+from rewardlearn.inference.driver import stateless
+from rewardlearn.inference.target import log_posterior
 
 __all__ = ["ParticleBelief", "particle_belief", "pool_feedback", "systematic_resample"]
 
@@ -91,16 +93,6 @@ def pool_feedback(feedback: Sequence[Feedback]) -> list[Feedback]:
 
 def _concatenated(items: Sequence[Feedback]) -> Feedback:
     return type(items[0]).pooled(items)
-
-
-def _log_target(prior, feedback: Sequence[Feedback]):
-    def log_density(W: np.ndarray, aux):
-        total = prior.log_density(W)
-        for item in feedback:
-            total = total + item.log_likelihood(W)
-        return total, aux
-
-    return log_density
 
 
 @dataclass(frozen=True, eq=False)
@@ -174,7 +166,7 @@ class ParticleBelief:
             raise ValueError("more_feedback: impossible under every particle")
         samples = self.samples[systematic_resample(generator, log_weights)]
         feedback = (*self.feedback, *more)
-        log_density = _log_target(self.prior, pool_feedback(feedback))
+        log_density = stateless(log_posterior(pool_feedback(feedback), self.prior))
         propose = self.prior.proposal()
         state = mh.init(samples, log_density, step_size=self.step_size)
         accepted = 0.0
