@@ -1,9 +1,9 @@
 """rewardlearn: learn what people want from how they behave and what they say.
 
 The subpackages are importable as attributes: ``envs``, ``planning``, ``data``, ``metrics``,
-``algorithms``, ``feedback``, ``inference``, ``active``, ``humans``, ``teaching`` and ``web``
-(the browser front end, imported on first use). Importing rewardlearn loads numpy and scipy
-only; plotting, the command line, the web app, gymnasium and torch load when first used.
+``algorithms``, ``feedback``, ``inference``, ``teachers``, ``active``, ``humans``, ``teaching``
+and ``web`` (the browser front end, imported on first use). Importing rewardlearn loads numpy
+and scipy only; plotting, the command line, the web app, gymnasium and torch load when first used.
 """
 
 from rewardlearn import (
@@ -16,6 +16,7 @@ from rewardlearn import (
     inference,
     metrics,
     planning,
+    teachers,
     teaching,
 )
 from rewardlearn.exceptions import ConvergenceWarning
@@ -43,6 +44,7 @@ __all__ = [
     "inference",
     "metrics",
     "planning",
+    "teachers",
     "teaching",
     "web",
 ]

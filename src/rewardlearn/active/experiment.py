@@ -16,7 +16,7 @@ from rewardlearn._validation import check_positive_int
 from rewardlearn.active.selection import ActiveLearner, _acquisition
 from rewardlearn.envs.driver import DriverTask
 from rewardlearn.feedback.choices import Comparison
-from rewardlearn.humans.teachers import BoltzmannTeacher
+from rewardlearn.teachers import BoltzmannTeacher
 from rewardlearn.inference.belief import posterior
 
 __all__ = ["ENVIRONMENTS", "alignment_curves"]

@@ -1,6 +1,9 @@
-"""People in the loop: simulated teachers now, real ones through the same interface."""
+"""People in the loop: sessions, their store and front ends.
 
-from rewardlearn.humans.bpref import BPrefAnswers, BPrefTeacher
+The simulated teachers of :mod:`rewardlearn.teachers` answer through the same interface and
+are re-exported here.
+"""
+
 from rewardlearn.humans.interactive import DEFAULT_SETTINGS, InvalidAnswerError, SessionManager
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
@@ -10,7 +13,7 @@ from rewardlearn.humans.store import (
     UnknownQueryError,
     UnknownSessionError,
 )
-from rewardlearn.humans.teachers import BoltzmannTeacher, PerfectTeacher
+from rewardlearn.teachers import BoltzmannTeacher, BPrefAnswers, BPrefTeacher, PerfectTeacher
 
 __all__ = [
     "DEFAULT_SETTINGS",

@@ -166,7 +166,7 @@ def _check_pooling(item: Feedback, W: np.ndarray, batch: np.ndarray, mdp) -> Non
 
 
 def _check_teacher(item: Feedback, W: np.ndarray, rng: np.random.Generator) -> None:
-    from rewardlearn.humans.teachers import BoltzmannTeacher
+    from rewardlearn.teachers import BoltzmannTeacher
 
     teacher = BoltzmannTeacher(W[0], beta=item.beta, rng=rng)
     try:
