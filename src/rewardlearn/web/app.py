@@ -10,6 +10,9 @@ Routes (every API answer is JSON; errors are ``{"error": message}`` with a 4xx s
   the answer (committed before the reply), learns from it and returns the new state.
 - ``GET /api/sessions/{token}/domain``: what the page needs to draw the trajectories.
 - ``GET /api/sessions/{token}/feedback.jsonl``: the session as a feedback dataset.
+- ``GET /static/...``: the page's ES modules: ``session.js`` (sending, retries, the
+  estimate), ``draw.js`` (what the kinds share) and ``kinds/{kind}.js``, one per query kind
+  (:mod:`rewardlearn.humans.kinds`), imported by the kind's name.
 
 Request bodies must be JSON (``Content-Type: application/json``, at most 64 KB). Nothing
 outside the package's static folder and the session store is read or written.
