@@ -10,9 +10,10 @@ import scipy.sparse as sp
 
 import rewardlearn as rl
 from rewardlearn import algorithms, metrics, planning
-from rewardlearn._validation import as_float_array, check_tabular_mdp
+from rewardlearn._validation import as_float_array
 from rewardlearn.data import Trajectory
 from rewardlearn.envs import feature_gridworld, gridworld_from_layout
+from rewardlearn.envs.mdp import check_tabular_mdp
 
 BAD = (ValueError, TypeError)
 

@@ -256,18 +256,6 @@ def check_callable(value, name: str):
     return value
 
 
-def check_tabular_mdp(mdp, name: str = "mdp"):
-    """``mdp`` if it is a :class:`~rewardlearn.envs.TabularMDP`, else ``TypeError``.
-
-    (Not to be confused with :func:`rewardlearn.envs.check_mdp`, the conformance check.)
-    """
-    from rewardlearn.envs.mdp import TabularMDP  # envs.mdp imports this module
-
-    if not isinstance(mdp, TabularMDP):
-        raise TypeError(f"{name}: expected a TabularMDP, got {type(mdp).__name__}")
-    return mdp
-
-
 def check_axis(axis, ndim: int, name: str = "axis") -> int:
     """``axis`` as a non-negative axis of an array with ``ndim`` dimensions."""
     if not _is_int(axis) or not -ndim <= axis < ndim:

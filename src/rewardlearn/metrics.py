@@ -13,15 +13,10 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rewardlearn._validation import (
-    as_float_array,
-    check_choice,
-    check_nonnegative,
-    check_tabular_mdp,
-)
+from rewardlearn._validation import as_float_array, check_choice, check_nonnegative
 from rewardlearn.data.trajectory import Trajectory, trajectory_returns
-from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import (
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.envs.shapes import (
     policy_to_internal,
     resolve_horizon,
     reward_table,

@@ -14,7 +14,7 @@ from rewardlearn.active.acquisition import (
 )
 from rewardlearn.active.batch import BATCH_METHODS, select_batch
 from rewardlearn.active.continuous import optimise_pair
-from rewardlearn.active.selection import ActiveLearner, score, select
+from rewardlearn.active.selection import ActiveLearner, acquisition_function, score, select
 from rewardlearn.active.state_queries import StateRisk, active_var
 
 __all__ = [
@@ -22,6 +22,7 @@ __all__ = [
     "BATCH_METHODS",
     "ActiveLearner",
     "StateRisk",
+    "acquisition_function",
     "active_var",
     "disagreement",
     "max_entropy",

@@ -12,8 +12,8 @@ import numpy as np
 import scipy.optimize
 
 from rewardlearn._validation import as_float_array, as_rng, check_positive_int
-from rewardlearn.active.selection import _acquisition, score
-from rewardlearn.feedback._checks import check_rationality
+from rewardlearn.active.selection import acquisition_function, score
+from rewardlearn.feedback.checks import check_rationality
 from rewardlearn.feedback.choices import Comparison
 
 __all__ = ["optimise_pair"]
@@ -54,7 +54,7 @@ def optimise_pair(
             f"{type(task).__name__}"
         )
     c = check_positive_int(task.n_controls, "task.n_controls")
-    _acquisition(acquisition)
+    acquisition_function(acquisition)
     restarts = check_positive_int(restarts, "restarts")
     step = check_rationality(step, "step", "finite-difference step")
     generator = as_rng(rng)

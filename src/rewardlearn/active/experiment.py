@@ -13,11 +13,11 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from rewardlearn._validation import check_positive_int
-from rewardlearn.active.selection import ActiveLearner, _acquisition
+from rewardlearn.active.selection import ActiveLearner, acquisition_function
 from rewardlearn.envs.driver import DriverTask
 from rewardlearn.feedback.choices import Comparison
-from rewardlearn.teachers import BoltzmannTeacher
 from rewardlearn.inference.belief import posterior
+from rewardlearn.teachers import BoltzmannTeacher
 
 __all__ = ["ENVIRONMENTS", "alignment_curves"]
 
@@ -61,7 +61,7 @@ def alignment_curves(
         )
     acquisitions = list(acquisitions)
     for name in acquisitions:
-        _acquisition(name)
+        acquisition_function(name)
     queries, seeds = check_positive_int(queries, "queries"), check_positive_int(seeds, "seeds")
     n_trajectories = check_positive_int(n_trajectories, "n_trajectories")
     if n_trajectories < 2:

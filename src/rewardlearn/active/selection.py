@@ -12,10 +12,11 @@ from rewardlearn.feedback.base import Feedback
 from rewardlearn.feedback.choices import Choice
 from rewardlearn.inference.protocol import Belief
 
-__all__ = ["ActiveLearner", "score", "select"]
+__all__ = ["ActiveLearner", "acquisition_function", "score", "select"]
 
 
-def _acquisition(name: str):
+def acquisition_function(name: str):
+    """The registered acquisition function called ``name``, else ``ValueError`` naming it."""
     if not isinstance(name, str) or name not in ACQUISITIONS:
         raise ValueError(
             f"acquisition: unknown {name!r}; expected one of {', '.join(ACQUISITIONS)}"
@@ -75,7 +76,7 @@ def score(candidates: Choice, belief: Belief | np.ndarray, acquisition: str, *, 
     """
     _check_query(candidates, "candidates")
     samples = _belief_samples(belief, candidates)
-    function = _acquisition(acquisition)
+    function = acquisition_function(acquisition)
     return function(candidates, samples, rng=as_rng(rng))
 
 
@@ -141,7 +142,7 @@ class ActiveLearner:
         _belief_samples(self.belief, self.candidates)
         if self.candidates.n_answers == 0:
             raise ValueError("candidates: the pool is empty; expected at least one query")
-        _acquisition(self.acquisition)
+        acquisition_function(self.acquisition)
         if not callable(getattr(self.teacher, "answer", None)):
             raise TypeError(
                 f"teacher: expected an object with a callable answer(query), got "

@@ -14,9 +14,9 @@ import numpy as np
 
 from rewardlearn._validation import as_float_array
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.feedback._checks import check_mdp, reward_range
+from rewardlearn.envs.shapes import unambiguous_batch
+from rewardlearn.feedback.checks import check_mdp, reward_range
 from rewardlearn.planning import policy_evaluation, value_iteration
-from rewardlearn.planning._arrays import unambiguous_batch
 
 __all__ = ["StateRisk", "active_var"]
 

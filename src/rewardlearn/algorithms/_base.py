@@ -10,9 +10,11 @@ import numpy as np
 from rewardlearn._validation import (  # noqa: F401 - re-exported for estimators
     check_choice,
     check_positive,
-    check_tabular_mdp,
 )
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import (
+    TabularMDP,
+    check_tabular_mdp,  # noqa: F401 - re-exported for estimators
+)
 
 REWARD_KINDS = ("linear", "tabular")
 

@@ -25,7 +25,6 @@ from rewardlearn._validation import (
     check_nonnegative_int,
     check_positive_int,
     check_size,
-    check_tabular_mdp,
     check_tol,
 )
 from rewardlearn.algorithms._base import (
@@ -35,11 +34,11 @@ from rewardlearn.algorithms._base import (
     reward_features,
 )
 from rewardlearn.data.trajectory import Trajectory
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.envs.shapes import unambiguous_batch
 from rewardlearn.feedback.demonstrations import StateActionDemonstration, boltzmann_log_likelihood
 from rewardlearn.inference import mh, run_chains, unit_sphere
 from rewardlearn.planning import value_iteration
-from rewardlearn.planning._arrays import unambiguous_batch
 
 __all__ = ["BayesianIRL", "boltzmann_log_likelihood"]
 

@@ -19,16 +19,15 @@ from rewardlearn._validation import (
     check_nonnegative,
     check_positive_int,
     check_row_distributions,
-    check_tabular_mdp,
     check_unit_interval,
 )
 from rewardlearn.algorithms._base import EstimatorMixin
 from rewardlearn.algorithms.bc import smoothed_policy
 from rewardlearn.data.rollouts import rollouts
 from rewardlearn.data.trajectory import Trajectory
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.envs.shapes import resolve_horizon
 from rewardlearn.feedback.demonstrations import action_counts
-from rewardlearn.planning._arrays import resolve_horizon
 
 __all__ = ["DAgger"]
 

@@ -15,12 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from rewardlearn._validation import (
-    check_nonnegative,
-    check_positive_int,
-    check_positive_ints,
-    check_tabular_mdp,
-)
+from rewardlearn._validation import check_nonnegative, check_positive_int, check_positive_ints
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     check_positive,
@@ -28,9 +23,9 @@ from rewardlearn.algorithms._base import (
 )
 from rewardlearn.algorithms.maxent import _adjoint_start, _check_horizon, reward_gradient
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.envs.shapes import check_value_range, resolve_horizon
 from rewardlearn.planning import value_iteration
-from rewardlearn.planning._arrays import check_value_range, resolve_horizon
 
 __all__ = ["DeepMaxEntIRL", "mlp"]
 

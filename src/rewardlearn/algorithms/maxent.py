@@ -21,7 +21,7 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from rewardlearn._validation import as_float_array, check_nonnegative, check_tabular_mdp
+from rewardlearn._validation import as_float_array, check_nonnegative
 from rewardlearn.algorithms._base import (
     EstimatorMixin,
     linear_reward,
@@ -29,9 +29,9 @@ from rewardlearn.algorithms._base import (
 )
 from rewardlearn.algorithms._optimise import check_settings, maximise
 from rewardlearn.data.trajectory import Pairs, Trajectory, demonstration_pairs
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.envs.shapes import VALUE_LIMIT, check_value_range, resolve_horizon
 from rewardlearn.planning import soft_value_iteration, value_iteration
-from rewardlearn.planning._arrays import VALUE_LIMIT, check_value_range, resolve_horizon
 from rewardlearn.planning.occupancy import signed_occupancy
 from rewardlearn.planning.value_iteration import PlanningResult
 

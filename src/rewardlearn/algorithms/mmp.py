@@ -31,9 +31,9 @@ from rewardlearn.algorithms.bc import smoothed_policy
 from rewardlearn.algorithms.maxent import _action_features
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs, empirical_occupancy
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.shapes import VALUE_LIMIT, effective_steps
 from rewardlearn.feedback.demonstrations import action_counts
 from rewardlearn.planning import occupancy, value_iteration
-from rewardlearn.planning._arrays import VALUE_LIMIT, effective_steps
 
 __all__ = ["MaxMarginPlanning", "hamming_loss"]
 

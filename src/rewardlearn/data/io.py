@@ -10,9 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from rewardlearn._validation import check_tabular_mdp
 from rewardlearn.data.trajectory import Trajectory
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 
 __all__ = ["SCHEMA_VERSION", "atomic_write_text", "load_trajectories", "save_trajectories"]
 

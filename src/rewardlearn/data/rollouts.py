@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_size, check_tabular_mdp
+from rewardlearn._validation import as_rng, check_size
 from rewardlearn.data.trajectory import Trajectory
-from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import policy_to_internal, resolve_horizon, reward_table
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.envs.shapes import policy_to_internal, resolve_horizon, reward_table
 
 __all__ = ["rollouts", "sample_next_states"]
 

@@ -9,15 +9,9 @@ from typing import NamedTuple
 import numpy as np
 import scipy.sparse as sp
 
-from rewardlearn._validation import (
-    as_float_array,
-    check_bool,
-    check_finite,
-    check_tabular_mdp,
-    check_unit_interval,
-)
-from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import reward_table
+from rewardlearn._validation import as_float_array, check_bool, check_finite, check_unit_interval
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.envs.shapes import reward_table
 
 __all__ = [
     "Pairs",

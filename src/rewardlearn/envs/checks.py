@@ -4,13 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rewardlearn._validation import (
-    PROBABILITY_ATOL,
-    check_distribution,
-    check_finite,
-    check_tabular_mdp,
-)
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn._validation import PROBABILITY_ATOL, check_distribution, check_finite
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 
 __all__ = ["check_mdp"]
 

@@ -30,6 +30,7 @@ __all__ = [
     "driver_features",
     "driver_normalisers",
     "driver_states",
+    "other_car_states",
     "render_frames",
 ]
 
@@ -72,7 +73,7 @@ def driver_states(controls) -> np.ndarray:
     return states
 
 
-def _other_car() -> np.ndarray:
+def other_car_states() -> np.ndarray:
     """``(51, 2)`` positions of the scripted car: straight up its lane at constant speed."""
     t = np.arange(STEPS + 1)
     return np.stack(
@@ -82,7 +83,7 @@ def _other_car() -> np.ndarray:
 
 def _raw_features(states: np.ndarray) -> np.ndarray:
     x, y, theta, v = np.moveaxis(states[:, 1:], -1, 0)  # the 50 states after each step
-    other = _other_car()[1:]
+    other = other_car_states()[1:]
     lane = np.exp(-30.0 * np.min((x[..., None] - LANES) ** 2, axis=-1))
     dx, dy = x - other[:, 0], y - other[:, 1]
     collision = np.exp(-(7.0 * dx**2 + 3.0 * dy**2))
@@ -159,7 +160,7 @@ def render_frames(controls, *, width: int = 120, height: int = 200) -> np.ndarra
     if len(robot) != 1:
         raise ValueError(f"controls: expected one control sequence, got {len(robot)}")
     robot = robot[0]
-    other = _other_car()
+    other = other_car_states()
     x_span, y_span = 0.5, 0.5 * height / width  # world units across and along the frame
     frames = np.empty((len(robot), height, width, 3), dtype=np.uint8)
     columns = (np.arange(width) + 0.5) / width * 2 * x_span - x_span

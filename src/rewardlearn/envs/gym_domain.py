@@ -73,7 +73,7 @@ class GymQueryDomain:
         self.normalisers = np.where(spread > 0, spread, 1.0)
         self.n_features = len(self.normalisers)
 
-    def _actions(self, controls: np.ndarray) -> np.ndarray:
+    def actions(self, controls: np.ndarray) -> np.ndarray:
         """Controls in [-1, 1] ``(c,)`` to held actions ``(T, a)`` inside the action bounds."""
         unit = np.clip(controls.reshape(self.n_segments, -1), -1.0, 1.0)
         scaled = self.low + (unit + 1.0) / 2.0 * (self.high - self.low)
@@ -84,7 +84,7 @@ class GymQueryDomain:
         for index, sequence in enumerate(controls):
             observation, _ = self.env.reset(seed=seed + index)
             observations, taken = [], []
-            for action in self._actions(sequence):
+            for action in self.actions(sequence):
                 observations.append(observation)
                 taken.append(action)
                 observation, _, terminated, truncated, _ = self.env.step(action.astype(np.float32))

@@ -5,12 +5,8 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 
-from rewardlearn._validation import (
-    as_float_array,
-    check_optional_positive_int,
-    check_tabular_mdp,
-)
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn._validation import as_float_array, check_optional_positive_int
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 
 __all__ = ["TabularEnv"]
 

@@ -312,3 +312,13 @@ def _as_grid_shape(grid_shape, n_states: int) -> tuple[int, int] | None:
     if rows * cols != n_states:
         raise ValueError(f"grid_shape: {rows} x {cols} cells do not match {n_states} states")
     return rows, cols
+
+
+def check_tabular_mdp(mdp, name: str = "mdp") -> TabularMDP:
+    """``mdp`` if it is a :class:`TabularMDP`, else ``TypeError`` naming ``name``.
+
+    (Not to be confused with :func:`rewardlearn.envs.check_mdp`, the conformance check.)
+    """
+    if not isinstance(mdp, TabularMDP):
+        raise TypeError(f"{name}: expected a TabularMDP, got {type(mdp).__name__}")
+    return mdp

@@ -18,7 +18,7 @@ from typing import ClassVar
 import numpy as np
 
 from rewardlearn._validation import as_float_array, check_finite, check_positive_int
-from rewardlearn.feedback._checks import as_chosen
+from rewardlearn.feedback.checks import as_chosen
 from rewardlearn.feedback.records import Field, from_json, to_json
 
 __all__ = ["Feedback", "Field", "as_weights", "feedback_types", "log_softmax_choice"]

@@ -15,19 +15,19 @@ from typing import ClassVar
 import numpy as np
 from scipy.special import log_ndtr, log_softmax
 
-from rewardlearn.feedback._checks import (
-    as_chosen,
-    as_options,
-    as_orders,
-    check_rationality,
-    check_returns,
-)
 from rewardlearn.feedback.base import (
     Feedback,
     _log_softmax_choice,
     _sum_log_sigmoid,
     largest_row_norm,
     weight_limit,
+)
+from rewardlearn.feedback.checks import (
+    as_chosen,
+    as_options,
+    as_orders,
+    check_rationality,
+    check_returns,
 )
 from rewardlearn.feedback.records import Field
 

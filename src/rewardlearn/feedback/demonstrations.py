@@ -19,11 +19,11 @@ from scipy.special import logsumexp
 from rewardlearn._validation import as_float_array
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.feedback._checks import check_mdp, check_rationality, reward_range
+from rewardlearn.envs.shapes import effective_steps, resolve_horizon, unambiguous_batch
 from rewardlearn.feedback.base import Feedback, largest_row_norm, weight_limit
+from rewardlearn.feedback.checks import check_mdp, check_rationality, reward_range
 from rewardlearn.feedback.records import Field
 from rewardlearn.planning import soft_value_iteration, value_iteration
-from rewardlearn.planning._arrays import effective_steps, resolve_horizon, unambiguous_batch
 
 __all__ = ["Demonstration", "StateActionDemonstration", "action_counts", "boltzmann_log_likelihood"]
 

@@ -34,14 +34,14 @@ from numbers import Integral
 import numpy as np
 
 from rewardlearn._validation import as_float_array
-from rewardlearn.feedback._checks import (
+from rewardlearn.feedback.base import _GroundedChoice
+from rewardlearn.feedback.checks import (
     as_flags,
     as_step_features,
     check_index,
     check_rows,
     feature_rows,
 )
-from rewardlearn.feedback.base import _GroundedChoice
 from rewardlearn.feedback.choices import Choice
 from rewardlearn.feedback.planned import Critique, InitialState, ProxyReward
 from rewardlearn.feedback.records import Field

@@ -17,8 +17,8 @@ from pathlib import Path
 import rewardlearn.feedback.grounded  # noqa: F401  (every built-in type registered)
 from rewardlearn.data.io import atomic_write_text
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.feedback._checks import check_mdp
 from rewardlearn.feedback.base import Feedback, feedback_types
+from rewardlearn.feedback.checks import check_mdp
 
 __all__ = [
     "FEEDBACK_SCHEMA_VERSION",

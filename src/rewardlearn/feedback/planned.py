@@ -17,7 +17,9 @@ from scipy.special import log_softmax
 
 from rewardlearn._validation import as_float_array
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.feedback._checks import (
+from rewardlearn.envs.shapes import unambiguous_batch
+from rewardlearn.feedback.base import Feedback, _GroundedChoice
+from rewardlearn.feedback.checks import (
     as_flags,
     as_indices,
     check_index,
@@ -25,12 +27,10 @@ from rewardlearn.feedback._checks import (
     check_rationality,
     reward_range,
 )
-from rewardlearn.feedback.base import Feedback, _GroundedChoice
 from rewardlearn.feedback.choices import Choice
 from rewardlearn.feedback.demonstrations import value_weight_limit
 from rewardlearn.feedback.records import Field
 from rewardlearn.planning import feature_expectations, value_iteration
-from rewardlearn.planning._arrays import unambiguous_batch
 
 __all__ = ["Critique", "InitialState", "ProxyReward"]
 

@@ -30,13 +30,13 @@ from rewardlearn.envs.driver import (
     DRIVER_FEATURES,
     LANES,
     DriverTask,
-    _other_car,
     driver_features,
     driver_states,
+    other_car_states,
 )
 from rewardlearn.envs.gridworld import ACTION_NAMES
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.planning._arrays import unambiguous_batch
+from rewardlearn.envs.shapes import unambiguous_batch
 from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
 
 __all__ = [
@@ -104,7 +104,7 @@ class DriverDomain(_Offers):
             "kind": "driver",
             "lanes": LANES.tolist(),
             "road_half_width": 0.255,
-            "other_car": np.round(_other_car(), 4).tolist(),
+            "other_car": np.round(other_car_states(), 4).tolist(),
             "dt": 0.1,
         }
 
@@ -264,7 +264,7 @@ class MountainCarDomain(_Offers):
         for index, controls in enumerate(self.controls):
             env.reset(seed=seed + index)  # the seeds GymQueryDomain.features used
             frames = []
-            for t, action in enumerate(domain._actions(controls)):
+            for t, action in enumerate(domain.actions(controls)):
                 if t % frame_every == 0:
                     frames.append(_png(_shrink(env.render(), frame_width)))
                 *_, terminated, truncated, _ = env.step(action.astype(np.float32))

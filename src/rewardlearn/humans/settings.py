@@ -11,7 +11,7 @@ import dataclasses
 
 import numpy as np
 
-from rewardlearn.active.selection import _acquisition
+from rewardlearn.active.selection import acquisition_function
 from rewardlearn.humans.domains import make_domain
 from rewardlearn.humans.kinds import get_kind, is_integer, kind_names
 
@@ -115,7 +115,7 @@ class SessionSettings:
                 f"query: the {domain.name} domain offers {', '.join(domain.query_kinds)}, "
                 f"not {merged['query']!r}"
             )
-        _acquisition(merged["acquisition"])
+        acquisition_function(merged["acquisition"])
         if merged["query"] not in query_kinds(
             merged["env"], merged["acquisition"], merged["pool_seed"]
         ):

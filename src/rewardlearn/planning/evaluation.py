@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rewardlearn._validation import check_choice, check_tabular_mdp, check_tol
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn._validation import check_choice, check_tol
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 from rewardlearn.planning._arrays import (
     backup,
     check_value_range,

@@ -11,11 +11,10 @@ from rewardlearn._validation import (
     as_float_array,
     check_choice,
     check_distribution,
-    check_tabular_mdp,
     check_tol,
     check_unit_interval,
 )
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 from rewardlearn.planning._arrays import (
     VALUE_LIMIT,
     policy_to_internal,

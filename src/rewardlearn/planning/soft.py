@@ -24,10 +24,9 @@ from rewardlearn._validation import (
     check_bool,
     check_optional_positive_int,
     check_positive,
-    check_tabular_mdp,
     check_tol,
 )
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 from rewardlearn.exceptions import ConvergenceWarning
 from rewardlearn.planning._arrays import (
     VALUE_LIMIT,

@@ -14,10 +14,9 @@ from rewardlearn._validation import (
     check_bool,
     check_nonnegative,
     check_optional_positive_int,
-    check_tabular_mdp,
     check_tol,
 )
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 from rewardlearn.exceptions import ConvergenceWarning
 from rewardlearn.planning._arrays import (
     backup,

@@ -25,11 +25,10 @@ from rewardlearn._validation import (
     check_number,
     check_positive,
     check_positive_int,
-    check_tabular_mdp,
 )
-from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.envs.shapes import unambiguous_batch
 from rewardlearn.planning import policy_evaluation, value_iteration
-from rewardlearn.planning._arrays import unambiguous_batch
 
 __all__ = [
     "SufficiencyResult",

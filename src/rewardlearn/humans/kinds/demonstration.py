@@ -8,6 +8,7 @@ import numpy as np
 
 from rewardlearn.active.state_queries import active_var
 from rewardlearn.data.trajectory import Trajectory
+from rewardlearn.envs.shapes import unambiguous_batch
 from rewardlearn.feedback.demonstrations import Demonstration
 from rewardlearn.humans.kinds.base import (
     InvalidAnswerError,
@@ -16,7 +17,6 @@ from rewardlearn.humans.kinds.base import (
     register,
 )
 from rewardlearn.humans.kinds.sketch import sketch_grid
-from rewardlearn.planning._arrays import unambiguous_batch
 from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
 
 __all__ = ["DemonstrationKind"]

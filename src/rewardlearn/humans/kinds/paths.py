@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
+from rewardlearn.envs.shapes import unambiguous_batch
 from rewardlearn.humans.kinds.base import QueryKind
 from rewardlearn.humans.kinds.sketch import sketch_grid
-from rewardlearn.planning._arrays import unambiguous_batch
 from rewardlearn.planning.value_iteration import greedy_policy, value_iteration
 
 __all__ = ["RobotPathKind"]

@@ -1,4 +1,4 @@
-"""Argument checks the feedback types share.
+"""Argument checks the feedback types share, for new feedback types too.
 
 Each check names the argument it looks at and says what was expected. They run when a
 feedback item is built, so that ``log_likelihood`` (called in sampler inner loops) only
