@@ -17,9 +17,10 @@ _CHECKS = {
     "check_feedback": "rewardlearn.testing.feedback",
     "check_belief": "rewardlearn.testing.beliefs",
     "check_acquisition": "rewardlearn.testing.acquisitions",
+    "check_estimator": "rewardlearn.testing.estimators",
 }
 
-__all__ = ["check_acquisition", "check_belief", "check_feedback"]
+__all__ = ["check_acquisition", "check_belief", "check_estimator", "check_feedback"]
 
 
 def __getattr__(name: str):

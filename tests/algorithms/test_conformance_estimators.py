@@ -1,0 +1,127 @@
+"""Every estimator of rewardlearn.algorithms keeps the estimator contract (check_estimator)."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rewardlearn as rl
+from rewardlearn.algorithms import (
+    LPIRL,
+    Apprenticeship,
+    BayesianIRL,
+    BehavioralCloning,
+    DAgger,
+    DeepMaxEntIRL,
+    MaxEntIRL,
+    MaxMarginPlanning,
+    NeuralBehavioralCloning,
+    SampleMaxEntIRL,
+)
+from rewardlearn.testing import check_estimator
+
+
+def grid_world():
+    mdp = rl.envs.feature_gridworld(4, 3, gamma=0.9, rng=0)
+    expert = rl.planning.boltzmann_policy(mdp, mdp.reward(mdp.true_weights), beta=10)
+    return mdp, expert, rl.data.rollouts(mdp, expert, 4, 8, rng=1)
+
+
+def tabular(make):
+    def case():
+        mdp, _, demos = grid_world()
+        return make(), lambda: (mdp, demos)
+
+    return case
+
+
+def dagger():
+    mdp, expert, _ = grid_world()
+    return DAgger(expert, n_iter=2, n_rollouts=2, horizon=6, random_state=0), lambda: (mdp,)
+
+
+def cartpole(make):
+    def case():
+        env = gym.make("CartPole-v1")
+        demos = rl.data.gym_rollouts(env, lambda o: int(o[2] + 0.5 * o[3] > 0), 2, rng=0)
+        return make(), lambda: (env, demos)
+
+    return case
+
+
+def sample_maxent():
+    mdp, _, demos = grid_world()
+    env = rl.envs.TabularEnv(mdp, horizon=8)
+
+    def features(states, actions):
+        return mdp.features[states]
+
+    return SampleMaxEntIRL(features, n_iter=2, random_state=0), lambda: (env, demos)
+
+
+CASES = {
+    Apprenticeship: tabular(lambda: Apprenticeship(max_iter=5, random_state=0)),
+    BehavioralCloning: tabular(lambda: BehavioralCloning(smoothing=0.5)),
+    BayesianIRL: tabular(lambda: BayesianIRL(n_samples=40, burn_in=10, random_state=0)),
+    DAgger: dagger,
+    DeepMaxEntIRL: tabular(lambda: DeepMaxEntIRL(hidden=(8,), max_iter=5, random_state=0)),
+    LPIRL: tabular(lambda: LPIRL()),
+    MaxEntIRL: tabular(lambda: MaxEntIRL(max_iter=5)),
+    MaxMarginPlanning: tabular(lambda: MaxMarginPlanning(max_iter=5)),
+    NeuralBehavioralCloning: cartpole(
+        lambda: NeuralBehavioralCloning(hidden=(8,), epochs=2, random_state=0)
+    ),
+    SampleMaxEntIRL: sample_maxent,
+}
+
+
+def test_every_estimator_has_a_case():
+    estimators = {
+        value for value in vars(rl.algorithms).values()
+        if isinstance(value, type) and hasattr(value, "fit")
+    }  # fmt: skip
+    missing = estimators - set(CASES) - {rl.algorithms.MaxEntObjective}  # not an estimator
+    assert not missing, f"no conformance case for {sorted(c.__name__ for c in missing)}"
+
+
+@pytest.mark.parametrize("kind", list(CASES), ids=lambda kind: kind.__name__)
+def test_estimators_keep_the_contract(kind):
+    estimator, fit_arguments = CASES[kind]()
+    check_estimator(estimator, fit_arguments)
+
+
+class Mutating(MaxEntIRL):
+    def __init__(self, *, max_iter=5):
+        super().__init__(max_iter=max_iter * 2)
+
+
+class NotSelf(MaxEntIRL):
+    def fit(self, mdp, demonstrations):
+        super().fit(mdp, demonstrations)
+        return self.weights_
+
+
+class Unseeded(BehavioralCloning):
+    def fit(self, mdp, demonstrations):
+        super().fit(mdp, demonstrations)
+        self.noise_ = np.random.default_rng().random(3)
+        return self
+
+
+class Lax(BehavioralCloning):
+    def fit(self, mdp, demonstrations):
+        smoothing, self.smoothing = self.smoothing, 0.1 if isinstance(self.smoothing, str) else 1
+        super().fit(mdp, demonstrations)
+        self.smoothing = smoothing
+        return self
+
+
+@pytest.mark.parametrize(
+    ("kind", "contract"),
+    [(Mutating, "__init__ changes"), (NotSelf, "not self"), (Unseeded, "different values"),
+     (Lax, "accepted the string")],
+    ids=["init-changes-settings", "fit-not-self", "unseeded", "unchecked-setting"],
+)  # fmt: skip
+def test_planted_faults_are_caught(kind, contract):
+    mdp, _, demos = grid_world()
+    with pytest.raises(AssertionError, match=contract):
+        check_estimator(kind(), lambda: (mdp, demos))
