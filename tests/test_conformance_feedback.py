@@ -21,6 +21,7 @@ from rewardlearn.feedback import (
     MetaChoice,
     ProxyReward,
     Ranking,
+    Rating,
     RewardPunish,
     SampledDemonstration,
     StateActionDemonstration,
@@ -52,6 +53,10 @@ def instances(rng=0) -> dict[str, list]:
         "Ranking": [
             Ranking(options, [[0, 1], [2, 0], [3, 1]]),
             Ranking(options[:1], [[3, 2, 1, 0]]),
+        ],
+        "Rating": [
+            Rating(options[:, 0], [0, 4, 2], cutpoints=[-1.5, -0.5, 0.5, 1.5], beta=1.5),
+            Rating(steps, [1, 0, 1, 1, 0], cutpoints=[0.3]),
         ],
         "Improvement": [Improvement(options[:, 0], options[:, 1], beta=0.7)],
         "Correction": [Correction(options[0, 0], options[0, 1], options[1])],

@@ -40,6 +40,7 @@ from rewardlearn.feedback.io import (
     load_feedback,
     save_feedback,
 )
+from rewardlearn.feedback.ratings import Rating
 
 __all__ = [
     "FEEDBACK_SCHEMA_VERSION",
@@ -57,6 +58,7 @@ __all__ = [
     "MetaChoice",
     "ProxyReward",
     "Ranking",
+    "Rating",
     "RewardPunish",
     "SampledDemonstration",
     "StateActionDemonstration",

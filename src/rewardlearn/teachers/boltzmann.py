@@ -13,8 +13,13 @@ import numpy as np
 
 from rewardlearn._validation import as_float_array, as_rng, check_positive
 from rewardlearn.feedback.choices import Choice, Ranking
+from rewardlearn.feedback.ratings import Rating
 
 __all__ = ["BoltzmannTeacher", "PerfectTeacher"]
+
+_CHOICE_QUERIES = (Choice, Rating)
+"""Queries answered by drawing from ``choice_log_probabilities``: every answer a choice
+among the query's choice set, stored in its ``chosen`` (a rating chooses a level)."""
 
 
 class BoltzmannTeacher:
@@ -32,7 +37,7 @@ class BoltzmannTeacher:
         self.rng = as_rng(rng)
 
     def _check_query(self, query) -> None:
-        if not isinstance(query, Choice):
+        if not isinstance(query, _CHOICE_QUERIES):
             raise TypeError(
                 f"query: expected a choice-type feedback query, got {type(query).__name__}"
             )
