@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rewardlearn.feedback import Choice
+from rewardlearn.feedback import Choice, Rating
 from rewardlearn.humans import SessionManager
 from rewardlearn.humans.domains import QUERY_KINDS, make_domain
 from rewardlearn.humans.kinds import KINDS, QueryKind, get_kind, kind_names, offered, register
 from rewardlearn.humans.kinds.choice import ChoiceKind
+from rewardlearn.humans.kinds.rating import CUTPOINTS, LEVELS
 from rewardlearn.humans.settings import DEFAULT_SETTINGS, SessionSettings, check_settings
 from rewardlearn.humans.terminal import HELP, parse, render
 
@@ -21,10 +22,10 @@ STATIC = Path(str(resources.files("rewardlearn.web") / "static"))
 
 def test_the_shipped_kinds_are_registered_in_order_and_offered_where_they_can_be_shown():
     assert kind_names() == QUERY_KINDS == (
-        "comparison", "choice", "ranking", "critique", "estop", "demonstration"
+        "comparison", "choice", "ranking", "rating", "critique", "estop", "demonstration"
     )  # fmt: skip
     assert kind_names(many_options=True) == ("choice", "ranking")
-    assert offered(make_domain("driver")) == ("comparison", "choice", "ranking")
+    assert offered(make_domain("driver")) == ("comparison", "choice", "ranking", "rating")
     assert make_domain("gridworld").query_kinds == QUERY_KINDS
     assert dict(HELP) == {name: kind.help for name, kind in KINDS.items()}
 
@@ -39,7 +40,7 @@ def test_every_kind_has_a_page_module_with_its_prompt_hint_and_renderer(name):
 
 def test_unknown_and_duplicate_kinds_are_refused_by_name():
     with pytest.raises(ValueError, match="kind: expected one of comparison"):
-        get_kind("rating")
+        get_kind("gesture")
     with pytest.raises(ValueError, match="kind: expected one of"):
         get_kind(3)
     with pytest.raises(ValueError, match="kind: name 'choice'"):
@@ -101,3 +102,27 @@ def test_a_new_kind_is_asked_answered_typed_and_exported_with_no_other_change(
     (item,) = manager.feedback(token)
     assert type(item) is Choice and item.chosen.tolist() == [1]
     assert '"query": "best_of_two"' in manager.export(token)
+
+
+def test_a_rating_is_typed_checked_and_becomes_an_ordered_logit_rating(tmp_path):
+    manager = SessionManager(tmp_path / "s.db", {"queries": 3})
+    token = manager.create(query="rating", seed=2)
+    state = manager.state(token)
+    domain = manager.domain(token)
+    query = state["query"]
+    assert query["kind"] == "rating" and len(query["options"]) == 1 and query["levels"] == 5
+    assert "from 1 (worst) to 5 (best)" in render(state, domain)
+    for bad in ("0", "6", "2 3", "good"):
+        with pytest.raises(ValueError):
+            parse(bad, query, domain)
+    with pytest.raises(ValueError, match=r"answer\.rating: expected an integer from 1 to 5"):
+        manager.answer(token, query["id"], {"rating": 2.0})
+    state = manager.answer(token, query["id"], parse("4", query, domain))
+    assert state["query"]["options"] != query["options"]  # a trajectory is rated once
+    state = manager.answer(token, state["query"]["id"], parse("1", state["query"], domain))
+    items = manager.feedback(token)
+    assert [type(item) for item in items] == [Rating, Rating]
+    assert [item.chosen.tolist() for item in items] == [[3], [0]]
+    for item in items:
+        assert item.n_levels == LEVELS and item.cutpoints.tolist() == CUTPOINTS.tolist()
+        assert item.beta == make_domain("driver").default_beta

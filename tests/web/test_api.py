@@ -11,6 +11,7 @@ from rewardlearn.feedback import (
     Demonstration,
     EStop,
     Ranking,
+    Rating,
     WeakComparison,
     load_feedback,
 )
@@ -49,7 +50,9 @@ def test_pages_and_static_files_are_served(tmp_path):
         served = client.get(f"/static/{script}")  # ES modules run only when served as JS
         assert served.status_code == 200, script
         assert served.headers["content-type"].startswith("text/javascript"), script
-    assert client.get("/api/config").json()["query_kinds"] == ["comparison", "choice", "ranking"]
+    assert client.get("/api/config").json()["query_kinds"] == [
+        "comparison", "choice", "ranking", "rating"
+    ]  # fmt: skip
     assert client.get(f"/api/sessions/{token}").headers["cache-control"] == "no-store"
 
 
@@ -60,6 +63,7 @@ def test_pages_and_static_files_are_served(tmp_path):
          WeakComparison),
         ("driver", "choice", [{"choice": 2}, {"choice": 0}], Choice),
         ("driver", "ranking", [{"order": [2, 0, 1]}, {"order": [1]}], Ranking),
+        ("driver", "rating", [{"rating": 1}, {"rating": 5}, {"rating": 3}], Rating),
         ("gridworld", "comparison", [{"choice": 1}], WeakComparison),
         ("gridworld", "critique", [{"bad": [0, 2]}, {"bad": []}], Critique),
         ("gridworld", "estop", [{"stop": 3}, {"stop": None}], EStop),
@@ -247,7 +251,7 @@ def test_gymnasium_tasks_are_shown_as_rendered_frames(tmp_path):
 
 def test_only_the_query_kinds_an_acquisition_can_score_are_offered(tmp_path):
     client = client_for(tmp_path / "s.db", acquisition="volume_removal_rss17")
-    assert client.get("/api/config").json()["query_kinds"] == ["comparison"]
+    assert client.get("/api/config").json()["query_kinds"] == ["comparison", "rating"]
     refused = client.post("/api/sessions", json={"query": "ranking"})
     assert refused.status_code == 422 and "expected one of comparison" in refused.json()["error"]
     with pytest.raises(ValueError, match="pairwise"):

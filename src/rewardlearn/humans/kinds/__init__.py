@@ -11,7 +11,9 @@ from rewardlearn.humans.kinds.base import *  # noqa: F403  (the kinds' base, re-
 from rewardlearn.humans.kinds.base import KINDS
 from rewardlearn.humans.kinds.base import __all__ as _base_all
 
-_BUILT_IN = ("comparison", "choice", "ranking", "critique", "estop", "demonstration")
+_BUILT_IN = (
+    "comparison", "choice", "ranking", "rating", "critique", "estop", "demonstration"
+)  # fmt: skip
 """The kinds shipped, imported (and so registered) in this order."""
 for _name in _BUILT_IN:
     importlib.import_module(f"rewardlearn.humans.kinds.{_name}")

@@ -1,0 +1,25 @@
+// Ratings: one trajectory scored from 1 (worst) to K (best), by click or number key.
+import {button, highlightable, showOptions, skipButton} from "../draw.js";
+
+export const prompt = "How good is this, from 1 (worst) to 5 (best)?";
+export const hint =
+  "Press its score (1 to 5) or click it, or ← / → then space; r replays; s skips.";
+
+export function render(query, stage, controls, {domain, send}) {
+  const {play} = showOptions(query, stage, domain);
+  const levels = query.levels || 5;
+  const buttons = Array.from({length: levels}, (_, i) => button(
+    i === 0 ? "1 (worst)" : i === levels - 1 ? `${levels} (best)` : String(i + 1),
+    () => send({rating: i + 1}), {"data-answer": String(i + 1)}));
+  buttons.forEach((b) => controls.appendChild(b));
+  controls.appendChild(skipButton(send));
+  controls.appendChild(button("Replay (r)", play, {class: "quiet"}));
+  const move = highlightable(buttons, Math.floor(levels / 2));
+  return (event) => {
+    const number = Number.parseInt(event.key, 10);
+    if (number >= 1 && number <= levels) { buttons[number - 1].click(); return true; }
+    if (event.key === "r") { play(); return true; }
+    if (event.key === "s") { send({skip: true}); return true; }
+    return move(event);
+  };
+}
