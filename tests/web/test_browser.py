@@ -239,3 +239,26 @@ def test_an_answer_the_store_could_not_take_is_kept_and_sent_again(browser, tmp_
         stop_server(server)
     assert len(refused) == 1
     assert [a for _, _, a in SessionStore(db).answers(token)] == [{"choice": 1}]
+
+
+def test_a_rating_is_given_by_a_number_key_and_stored(browser, tmp_path):
+    db, port = tmp_path / "sessions.db", free_port()
+    server = start_server(db, port, "--env", "driver", "--query", "rating", "--queries", "3")
+    try:
+        page = browser.new_page(viewport={"width": 1200, "height": 800})
+        errors = []
+        page.on("pageerror", lambda error: errors.append(str(error)))
+        page.goto(f"http://127.0.0.1:{port}/")
+        page.click("#start")
+        page.wait_for_selector("[data-answer='5']")
+        token = page.url.rsplit("/", 1)[1]
+        assert page.locator("[data-answer]").count() == 6  # five scores and a skip
+        page.keyboard.press("4")
+        wait_for_answers(page, 1)
+        page.click("[data-answer='1']")
+        wait_for_answers(page, 2)
+        assert errors == []
+    finally:
+        stop_server(server)
+    answers = [a for _, _, a in SessionStore(db).answers(token)]
+    assert answers == [{"rating": 4}, {"rating": 1}]
