@@ -118,7 +118,7 @@ spec("humans", "SessionStore.add_query", [
 ], _store_call("add_query"), examples=30)  # fmt: skip
 
 SETTINGS = {"env": "gridworld", "particles": 20, "scoring_samples": 10, "queries": 3}
-KINDS = ["comparison", "choice", "ranking", "critique", "estop", "demonstration"]
+KINDS = sorted(rl.humans.kinds.kind_names())  # every registered kind, ratings included
 
 
 def _settings_kinds():
@@ -149,11 +149,12 @@ spec("humans", "SessionManager.create", [
 
 VALID_ANSWERS = [{"skip": True}, {"choice": 0}, {"choice": 1}, {"choice": "equal"},
                  {"order": [0, 1, 2]}, {"order": [1]}, {"bad": []}, {"bad": [0, 2]},
-                 {"stop": None}, {"stop": 3}]  # fmt: skip
+                 {"stop": None}, {"stop": 3}, {"rating": 1}, {"rating": 5}]  # fmt: skip
 BAD_ANSWERS = [{"choice": True}, {"choice": 0.0}, {"choice": -1}, {"choice": "0"},
                {"skip": "true"}, {"skip": 1}, {"order": [0, 0]}, {"bad": [-1]}, {"stop": 1.5},
                {"stop": -1}, {"path": [0.5]}, {"choice": 2**64}, {"choice": math.nan},
-               {"order": [True]}, {"path": [-1, 0]}, {"stop": "1"}, *BAD_JSON]  # fmt: skip
+               {"order": [True]}, {"path": [-1, 0]}, {"stop": "1"}, {"rating": 0},
+               {"rating": 6}, {"rating": 2.5}, {"rating": True}, *BAD_JSON]  # fmt: skip
 
 
 def _manager_answer(kind, token=FRESH, query_id=FRESH, answer=None):
