@@ -20,6 +20,7 @@ ANSWERS = {
     "comparison": lambda k, query, domain: {"choice": (0, 1, "equal")[k % 3]},
     "choice": lambda k, query, domain: {"choice": k % 3},
     "ranking": lambda k, query, domain: {"order": [2, 0, 1]},
+    "rating": lambda k, query, domain: {"rating": 1 + k % 5},
     "critique": lambda k, query, domain: {"bad": [k % query["steps"]]},
     "estop": lambda k, query, domain: {"stop": k % query["steps"]},
     "demonstration": lambda k, query, domain: {"path": walk(domain, query["start"], 5)},
