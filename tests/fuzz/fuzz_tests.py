@@ -31,7 +31,7 @@ def _test(s):
 
     def run():
         if not available(s):
-            pytest.skip(f"{s.name} is not in this version of rewardlearn")
+            pytest.fail(f"{s.name} is missing from rewardlearn: a public name was removed")
         test()
 
     run.__name__ = f"test_fuzz_{s.name.replace('.', '_')}"

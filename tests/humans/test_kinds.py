@@ -126,3 +126,26 @@ def test_a_rating_is_typed_checked_and_becomes_an_ordered_logit_rating(tmp_path)
     for item in items:
         assert item.n_levels == LEVELS and item.cutpoints.tolist() == CUTPOINTS.tolist()
         assert item.beta == make_domain("driver").default_beta
+
+
+def test_a_kind_that_forgets_a_piece_cannot_be_built():
+    class WithoutFeedback(QueryKind):
+        name = "half"
+
+        def next_record(self, settings, belief, domain, rng, used):
+            return {"kind": self.name}
+
+        def display(self, domain, record):
+            return record
+
+        def normalise(self, domain, record, answer):
+            return answer
+
+        def render(self, query, domain):
+            return []
+
+        def parse(self, text, query, domain):
+            return {}
+
+    with pytest.raises(TypeError, match="feedback"):
+        WithoutFeedback()

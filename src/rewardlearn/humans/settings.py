@@ -11,6 +11,7 @@ import dataclasses
 
 import numpy as np
 
+from rewardlearn._validation import check_positive
 from rewardlearn.active.selection import acquisition_function
 from rewardlearn.humans.domains import make_domain
 from rewardlearn.humans.kinds import get_kind, is_integer, kind_names
@@ -52,15 +53,6 @@ def query_kinds(env: str, acquisition: str, pool_seed: int = 0) -> tuple[str, ..
     if acquisition in _PAIRWISE_ONLY:
         return tuple(kind for kind in kinds if not get_kind(kind).many_options)
     return kinds
-
-
-def _number(value, name: str) -> float:
-    """A positive finite real number (not a bool, not a string), else ValueError/TypeError."""
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"{name}: expected a positive number, got {type(value).__name__}")
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name}: expected a positive number, got {value!r}")
-    return float(value)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -128,7 +120,7 @@ class SessionSettings:
         if merged["beta"] is None:
             merged["beta"] = domain.default_beta
         for name in ("beta", "tie"):
-            merged[name] = _number(merged[name], name)
+            merged[name] = check_positive(merged[name], name)
         if "seed" not in merged and draw_seed:
             merged["seed"] = int(np.random.default_rng().integers(2**31))
         seed = merged.get("seed")

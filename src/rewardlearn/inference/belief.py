@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import as_rng, check_positive_int, check_size
 from rewardlearn.inference import mh
 from rewardlearn.inference.driver import Kernel, sample
 from rewardlearn.inference.target import (  # noqa: F401 - re-exported where they used to live
@@ -28,7 +28,6 @@ from rewardlearn.inference.target import (  # noqa: F401 - re-exported where the
     GaussianPrior,
     SpherePrior,
     _check_prior,
-    _check_size,
     _feedback_items,
     feedback_and_prior,
     gaussian,
@@ -225,8 +224,8 @@ def posterior(
     if not isinstance(infer_beta, (bool, np.bool_)):
         raise TypeError(f"infer_beta: expected True or False, got {infer_beta!r}")
     settings = {
-        "n_samples": _check_size(n_samples, "n_samples", MAX_ELEMENTS // d),
-        "n_chains": _check_size(n_chains, "n_chains", MAX_ELEMENTS // d),
+        "n_samples": check_size(n_samples, "n_samples", per_unit=d, limit=MAX_ELEMENTS),
+        "n_chains": check_size(n_chains, "n_chains", per_unit=d, limit=MAX_ELEMENTS),
         "burn_in": mh.check_count(burn_in, "burn_in"),
         "thin": check_positive_int(thin, "thin"),
         "step_size": mh.check_step_size(step_size),

@@ -21,13 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array, as_rng, check_positive_int
+from rewardlearn._validation import as_float_array, as_rng, check_positive_int, check_size
 from rewardlearn.feedback.base import Feedback
 from rewardlearn.inference import mh
 from rewardlearn.inference.belief import (
     MAX_ELEMENTS,
     _check_prior,
-    _check_size,
     _feedback_items,
     unit_sphere,
 )
@@ -211,6 +210,6 @@ def particle_belief(
         prior = _check_prior(prior, getattr(prior, "d", None) if d is None else d)
     step_size = mh.check_step_size(step_size)
     moves = mh.check_count(moves, "moves")
-    n_particles = _check_size(n_particles, "n_particles", MAX_ELEMENTS // prior.d)
+    n_particles = check_size(n_particles, "n_particles", per_unit=prior.d, limit=MAX_ELEMENTS)
     samples = prior.sample(as_rng(rng), n_particles)
     return ParticleBelief(samples, (), prior, moves=moves, step_size=step_size)

@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_positive_int
+from rewardlearn._validation import as_rng, check_size
 from rewardlearn.feedback.base import Feedback
 from rewardlearn.inference import mh
 
@@ -39,13 +39,6 @@ MAX_ELEMENTS = 10**8
 """Most numbers a batch of samples may hold (samples x dimensions): 800 MB of float64."""
 
 
-def _check_size(value, name: str, limit: int = MAX_ELEMENTS) -> int:
-    value = check_positive_int(value, name)
-    if value > limit:
-        raise ValueError(f"{name}: expected a positive integer at most {limit:.0e}, got {value}")
-    return value
-
-
 class _SphereFields(NamedTuple):
     d: int
 
@@ -61,7 +54,7 @@ class SpherePrior(_SphereFields):
 
     def __new__(cls, d: int):
         """Check the dimension."""
-        return super().__new__(cls, _check_size(d, "d", MAX_ELEMENTS))
+        return super().__new__(cls, check_size(d, "d", limit=MAX_ELEMENTS))
 
     def log_density(self, W: np.ndarray) -> np.ndarray:
         """Constant on the sphere."""
@@ -69,7 +62,7 @@ class SpherePrior(_SphereFields):
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` uniform points on the sphere."""
-        n = _check_size(n, "n", MAX_ELEMENTS // self.d)
+        n = check_size(n, "n", per_unit=self.d, limit=MAX_ELEMENTS)
         points = as_rng(rng).standard_normal((n, self.d))
         return points / np.linalg.norm(points, axis=1, keepdims=True)
 
@@ -99,7 +92,7 @@ class GaussianPrior(_GaussianFields):
         scale = mh.check_real(scale, "scale", "prior scale", positive=True)
         if not 1e-100 <= scale <= 1e100:
             raise ValueError(f"scale: expected a prior scale in [1e-100, 1e100], got {scale}")
-        return super().__new__(cls, _check_size(d, "d", MAX_ELEMENTS), scale)
+        return super().__new__(cls, check_size(d, "d", limit=MAX_ELEMENTS), scale)
 
     def log_density(self, W: np.ndarray) -> np.ndarray:
         """Up to a constant."""
@@ -107,7 +100,7 @@ class GaussianPrior(_GaussianFields):
 
     def sample(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``n`` prior draws."""
-        n = _check_size(n, "n", MAX_ELEMENTS // self.d)
+        n = check_size(n, "n", per_unit=self.d, limit=MAX_ELEMENTS)
         return self.scale * as_rng(rng).standard_normal((n, self.d))
 
     def proposal(self):

@@ -9,6 +9,8 @@ is defined (:func:`register`), and everything else finds it by name (:func:`get_
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 
 __all__ = [
@@ -53,7 +55,7 @@ def check_index(value, n: int, name: str) -> int:
     return int(value)
 
 
-class QueryKind:
+class QueryKind(ABC):
     """One kind of query a person answers; subclasses register one instance each.
 
     Attributes:
@@ -80,7 +82,9 @@ class QueryKind:
 
     def check_settings(self, settings, domain) -> None:
         """Refuse settings this kind cannot serve (ValueError naming the setting)."""
+        return None  # every setting serves a kind that does not say otherwise
 
+    @abstractmethod
     def next_record(self, settings, belief, domain, rng, used: set) -> dict:
         """The stored record of the next query.
 
@@ -91,31 +95,30 @@ class QueryKind:
             rng: The generator seeded for this query (session seed, query id).
             used: Pool indices of the queries asked so far.
         """
-        raise NotImplementedError
 
+    @abstractmethod
     def display(self, domain, record: dict) -> dict:
         """What a front end shows of a stored record (no answers, no features)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def normalise(self, domain, record: dict, answer) -> dict:
         """The answer (not a skip) in its stored form; :class:`InvalidAnswerError` if unfit."""
-        raise NotImplementedError
 
+    @abstractmethod
     def feedback(self, settings, domain, record: dict, answer: dict):
         """The feedback item of a stored answer (not a skip)."""
-        raise NotImplementedError
 
+    @abstractmethod
     def render(self, query: dict, domain) -> list[str]:
         """The terminal's lines for a displayed query: the question, then the query drawn."""
-        raise NotImplementedError
 
+    @abstractmethod
     def parse(self, text: str, query: dict, domain) -> dict:
         """The answer typed as ``text`` (lower case, stripped; not a skip).
 
         Raises:
             ValueError: With what to type instead.
         """
-        raise NotImplementedError
 
     def answered(self, answer):
         """The value of the answer's one field, after checking it has only that field."""

@@ -52,7 +52,7 @@ class PoolKind(QueryKind):
         candidates = pool(settings.env, settings.pool_seed, self.name, settings.options,
                           settings.beta, settings.tie)  # fmt: skip
         samples = spread_subset(belief.samples, settings.scoring_samples)
-        scores = score(candidates, samples, settings.acquisition, rng=rng)
+        scores = self.scores(candidates, samples, settings.acquisition, rng)
         scores[list(used)] = -np.inf
         best = int(np.argmax(scores))
         return {
@@ -60,6 +60,10 @@ class PoolKind(QueryKind):
             "trajectories": pool_members(settings)[best].tolist(),
             "features": candidates.options[best].tolist(),
         }  # fmt: skip
+
+    def scores(self, candidates, samples: np.ndarray, acquisition: str, rng) -> np.ndarray:
+        """``(m,)`` scores of the pool's queries by the session's acquisition function."""
+        return score(candidates, samples, acquisition, rng=rng)
 
     def display(self, domain, record: dict) -> dict:
         """The options as the domain shows them, and a line of text for each."""

@@ -64,24 +64,11 @@ class RatingKind(PoolKind):
         rows = features.reshape(-1, features.shape[-1])
         return Rating(rows, chosen, cutpoints=CUTPOINTS, beta=beta)
 
-    def next_record(self, settings, belief, domain, rng, used: set) -> dict:
-        """The trajectory not rated yet whose rating is the most informative."""
-        from rewardlearn.humans.pools import pool, pool_members, spread_subset
-
-        candidates = pool(settings.env, settings.pool_seed, self.name, settings.options,
-                          settings.beta, settings.tie)  # fmt: skip
-        if settings.acquisition == "random":
-            scores = rng.random(len(candidates))
-        else:
-            samples = spread_subset(belief.samples, settings.scoring_samples)
-            scores = _mutual_information(candidates, samples)
-        scores[list(used)] = -np.inf
-        best = int(np.argmax(scores))
-        return {
-            "kind": self.name, "pool_index": best,
-            "trajectories": pool_members(settings)[best].tolist(),
-            "features": candidates.options[best].tolist(),
-        }  # fmt: skip
+    def scores(self, candidates, samples: np.ndarray, acquisition: str, rng) -> np.ndarray:
+        """The information of each rating (:func:`_mutual_information`), or random draws."""
+        if acquisition == "random":
+            return rng.random(len(candidates))
+        return _mutual_information(candidates, samples)
 
     def display(self, domain, record: dict) -> dict:
         """The one trajectory as the domain shows it, its text and the number of levels."""
