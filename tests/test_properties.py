@@ -31,7 +31,11 @@ SETTINGS = settings(max_examples=60, deadline=None)
 def test_value_iteration_reaches_tol(case):
     mdp, rng = case
     R = rng.normal(size=(mdp.n_states, mdp.n_actions)) * 3
-    result = rl.planning.value_iteration(mdp, R, tol=1e-9)
+    # a batch of one: the MDPs drawn include S = A, where a 2-D (S, A) reward is ambiguous
+    batch = rl.planning.value_iteration(mdp, R[None], tol=1e-9)
+    result = rl.planning.PlanningResult(
+        batch.V[0], batch.Q[0], batch.policy[0], batch.n_iter, batch.residual, batch.converged
+    )
     assert bellman_residual(mdp, R, result.V) < 1e-9
     # the greedy policy is optimal
     V_pi = dense_policy_values(mdp, result.policy, R)
@@ -42,7 +46,7 @@ def test_value_iteration_reaches_tol(case):
 @given(mdps())
 def test_batched_planners_equal_single_solves(case):
     mdp, rng = case
-    n = mdp.n_states + 1  # (S, A) with S = A = n would read as one state-action reward
+    n = mdp.n_states + 1  # (S, A) with S = A = n would be refused as ambiguous
     R = rng.normal(size=(n, mdp.n_states))
     hard = rl.planning.value_iteration(mdp, R, tol=1e-10)
     soft = rl.planning.soft_value_iteration(mdp, R, beta=2.0, tol=1e-10)
@@ -76,7 +80,7 @@ def test_occupancy_sums_and_value_identity(case, horizon):
     policy = rng.dirichlet(np.ones(mdp.n_actions), size=mdp.n_states)
     R = rng.normal(size=(mdp.n_states, mdp.n_actions))
     occ = rl.planning.occupancy(mdp, policy)
-    V = rl.planning.policy_evaluation(mdp, policy, R)
+    V = rl.planning.policy_evaluation(mdp, policy, R[None])[0]  # S = A may be drawn
     assert np.isclose(np.sum(occ.state_action * R), mdp.initial @ V, atol=1e-8)
     effective = 1 / (1 - mdp.gamma)
     if mdp.terminal.any():
@@ -86,5 +90,6 @@ def test_occupancy_sums_and_value_identity(case, horizon):
     finite = rl.planning.occupancy(mdp, policy, horizon=horizon, discount=1.0)
     if not mdp.terminal.any():
         assert np.isclose(finite.state.sum(), horizon, rtol=1e-12)
-    V_finite = rl.planning.policy_evaluation(mdp.replace(gamma=1.0, horizon=horizon), policy, R)
+    finite_mdp = mdp.replace(gamma=1.0, horizon=horizon)
+    V_finite = rl.planning.policy_evaluation(finite_mdp, policy, R[None])[0]
     assert np.isclose(np.sum(finite.state_action * R), mdp.initial @ V_finite[0], atol=1e-8)

@@ -240,7 +240,8 @@ def return_correlation(
         mdp: The MDP.
         trajectories: At least two trajectories.
         reward: Learned reward ``(S,)``, ``(S, A)`` or a batch ``(m, ...)``.
-        reference_reward: True reward ``(S,)`` or ``(S, A)``.
+        reference_reward: True reward ``(S,)`` or ``(S, A)``, or a batch of one ``(1, S, A)``
+            (the spelling an MDP with ``S = A`` needs).
         method: ``"pearson"`` or ``"spearman"``.
         discount: Defaults to ``mdp.gamma``.
 
@@ -257,9 +258,10 @@ def return_correlation(
     batched = learned.ndim == 2
     learned = np.atleast_2d(learned)
     reference, reference_batched = reward_table(mdp, reference_reward, name="reference_reward")
-    if reference_batched:
-        raise ValueError("reference_reward: expected a single reward, not a batch")
-    truth = trajectory_returns(mdp, trajectories, reference[..., 0], discount=discount)
+    if reference_batched and reference.shape[-1] != 1:
+        raise ValueError("reference_reward: expected a single reward (or a batch of one)")
+    one = reference.transpose(2, 0, 1)  # (1, S, A): a batch of one, whatever S and A are
+    truth = trajectory_returns(mdp, trajectories, one, discount=discount)[0]
     # correlations ignore scale: dividing by the largest return keeps every norm finite
     learned, truth = _peak_scaled(learned), _peak_scaled(truth)
     if method == "spearman":

@@ -34,6 +34,7 @@ from rewardlearn.algorithms._base import (
 )
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs, feature_counts
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.shapes import batch_of_one
 from rewardlearn.planning import feature_expectations, value_iteration
 
 __all__ = ["Apprenticeship", "closest_mixture"]
@@ -123,7 +124,8 @@ class Apprenticeship(EstimatorMixin):
         expert = feature_counts(mdp, demonstrations)
 
         def solve(w):  # the policy maximising w . mu over the demonstrations' horizon
-            policy = value_iteration(mdp, mdp.reward(w), horizon=horizon).policy
+            reward = batch_of_one(mdp, mdp.reward(w))
+            policy = value_iteration(mdp, reward, horizon=horizon).policy[0]
             mu = feature_expectations(mdp, policy, horizon=horizon, initial=starts)
             return policy, mu
 
@@ -160,5 +162,5 @@ class Apprenticeship(EstimatorMixin):
         self.weights_ = weights[best]
         self.reward_ = linear_reward(mdp.features, self.weights_)
         self.best_policy_ = policies[best]
-        self.policy_ = value_iteration(mdp, self.reward_).policy
+        self.policy_ = value_iteration(mdp, batch_of_one(mdp, self.reward_)).policy[0]
         return self

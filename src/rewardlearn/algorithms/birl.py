@@ -35,7 +35,7 @@ from rewardlearn.algorithms._base import (
 )
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
-from rewardlearn.envs.shapes import unambiguous_batch
+from rewardlearn.envs.shapes import batch_of_one, unambiguous_batch
 from rewardlearn.feedback.demonstrations import StateActionDemonstration, boltzmann_log_likelihood
 from rewardlearn.inference import mh, run_chains, unit_sphere
 from rewardlearn.planning import value_iteration
@@ -172,7 +172,7 @@ class BayesianIRL(EstimatorMixin):
         self.map_weights_ = chains[best]
         self.weights_ = self.mean_weights_
         self.reward_ = linear_reward(phi, self.mean_weights_)
-        self.policy_ = value_iteration(mdp, self.reward_).policy
+        self.policy_ = value_iteration(mdp, batch_of_one(mdp, self.reward_)).policy[0]
         self.acceptance_rate_ = run.acceptance_rate
         self.feedback_ = demonstration
         return self

@@ -36,6 +36,7 @@ from rewardlearn.algorithms._base import (
 )
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP
+from rewardlearn.envs.shapes import batch_of_one
 from rewardlearn.feedback.demonstrations import action_counts
 from rewardlearn.planning import value_iteration
 
@@ -126,7 +127,7 @@ class LPIRL(EstimatorMixin):
         rows = margins[visited[s_index], a_index]  # (m, d): one row per (s, a != pi(s))
         self.weights_ = self._solve(rows, s_index, len(visited), phi.shape[1])
         self.reward_ = linear_reward(phi, self.weights_)
-        self.policy_ = value_iteration(mdp, self.reward_).policy
+        self.policy_ = value_iteration(mdp, batch_of_one(mdp, self.reward_)).policy[0]
         return self
 
     def _solve(self, rows: np.ndarray, owner: np.ndarray, n_states: int, d: int) -> np.ndarray:

@@ -16,6 +16,7 @@ Eq. 6), so at the optimum the model matches the demonstrator's feature expectati
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import NamedTuple
 
 import numpy as np
@@ -30,7 +31,7 @@ from rewardlearn.algorithms._base import (
 from rewardlearn.algorithms._optimise import check_settings, maximise
 from rewardlearn.data.trajectory import Pairs, Trajectory, demonstration_pairs
 from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
-from rewardlearn.envs.shapes import VALUE_LIMIT, check_value_range, resolve_horizon
+from rewardlearn.envs.shapes import VALUE_LIMIT, batch_of_one, check_value_range, resolve_horizon
 from rewardlearn.planning import soft_value_iteration, value_iteration
 from rewardlearn.planning.occupancy import signed_occupancy
 from rewardlearn.planning.value_iteration import PlanningResult
@@ -180,7 +181,8 @@ def reward_gradient(
         reward), and the soft planning result. Any reward model ``R_theta`` then has
         ``dL / dtheta = sum_{s,a} dL/dR(s, a) dR_theta(s, a) / dtheta``.
     """
-    soft = soft_value_iteration(mdp, reward, horizon=H, tol=1e-11, V0=V0)
+    soft = soft_value_iteration(mdp, batch_of_one(mdp, reward), horizon=H, tol=1e-11, V0=V0)
+    soft = replace(soft, V=soft.V[0], Q=soft.Q[0], policy=soft.policy[0])
     log_policy = soft.Q - soft.V[..., None]
     index = (pairs.states, pairs.actions)
     if H is not None:
@@ -281,6 +283,6 @@ class MaxEntIRL(EstimatorMixin):
         final = _objective(mdp, pairs, phi, best.x, H, l2, warm["V"], start)
         self.soft_policy_ = final.soft.policy
         self.log_likelihood_ = final.value
-        self.policy_ = value_iteration(mdp, self.reward_, horizon=H).policy
+        self.policy_ = value_iteration(mdp, batch_of_one(mdp, self.reward_), horizon=H).policy[0]
         self.n_iter_ = best.n_iter
         return self

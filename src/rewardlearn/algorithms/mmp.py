@@ -31,7 +31,7 @@ from rewardlearn.algorithms.bc import smoothed_policy
 from rewardlearn.algorithms.maxent import _action_features
 from rewardlearn.data.trajectory import Trajectory, demonstration_pairs, empirical_occupancy
 from rewardlearn.envs.mdp import TabularMDP
-from rewardlearn.envs.shapes import VALUE_LIMIT, effective_steps
+from rewardlearn.envs.shapes import VALUE_LIMIT, batch_of_one, effective_steps
 from rewardlearn.feedback.demonstrations import action_counts
 from rewardlearn.planning import occupancy, value_iteration
 
@@ -104,7 +104,7 @@ class MaxMarginPlanning(EstimatorMixin):
                 augmented = linear_reward(phi, w) + loss  # (S, A)
             if not np.max(np.abs(augmented)) * steps <= VALUE_LIMIT:
                 raise _diverged(t)
-            policy = value_iteration(mdp, augmented, horizon=horizon).policy
+            policy = value_iteration(mdp, batch_of_one(mdp, augmented), horizon=horizon).policy[0]
             visits = occupancy(mdp, policy, horizon=horizon, initial=starts).state_action
             features = np.tensordot(visits, phi, axes=([0, 1], [0, 1]))
             with np.errstate(over="ignore", invalid="ignore"):
@@ -120,6 +120,6 @@ class MaxMarginPlanning(EstimatorMixin):
 
         self.weights_ = best_w
         self.reward_ = linear_reward(mdp.features, best_w)
-        self.policy_ = value_iteration(mdp, self.reward_).policy
+        self.policy_ = value_iteration(mdp, batch_of_one(mdp, self.reward_)).policy[0]
         self.objective_ = np.array(history)
         return self

@@ -1,7 +1,8 @@
 """Shapes of rewards, values and policies of a tabular MDP, public and internal.
 
-Publicly a batch comes first and actions last: rewards ``(S,)``, ``(S, A)``, ``(n, S)`` or
-``(n, S, A)``; policies ``(S, A)``, ``(n, S, A)`` or time-indexed ``(H, S, A)``. Internally
+Publicly a batch comes first and actions last: rewards ``(S,)``, ``(S, A)``, ``(n, S)``,
+``(n, S, 1)`` or ``(n, S, A)`` (a 2-D ``(S, S)`` array with ``S = A`` is refused as
+ambiguous); policies ``(S, A)``, ``(n, S, A)`` or time-indexed ``(H, S, A)``. Internally
 (what the planners compute on) the batch sits on the *last* axis and actions on the *first*:
 rewards and action values ``(A, S, n)``, values ``(S, n)``, policies ``(A, S, n)``. These
 functions convert between the two, check what users pass in (naming the argument), and
@@ -18,6 +19,7 @@ from rewardlearn.envs.mdp import TabularMDP
 
 __all__ = [
     "VALUE_LIMIT",
+    "batch_of_one",
     "check_value_range",
     "effective_steps",
     "policy_to_internal",
@@ -33,15 +35,23 @@ __all__ = [
 def reward_to_internal(mdp: TabularMDP, reward, name: str = "reward") -> tuple[np.ndarray, bool]:
     """Bring a reward into the internal ``(A or 1, S, n)`` layout.
 
-    Accepted shapes: ``(S,)``, ``(S, A)``, ``(n, S)`` and ``(n, S, A)``. A 2-D array of shape
-    ``(S, A)`` is read as one state-action reward (this decides the ambiguous case S = A = n).
-    Errors name the argument ``name``.
+    Accepted shapes: one reward ``(S,)`` or ``(S, A)``; a batch ``(n, S)``, ``(n, S, 1)``
+    (state rewards, explicitly a batch) or ``(n, S, A)``. When ``S = A`` a 2-D ``(S, S)``
+    array reads both as one state-action reward and as a batch of ``S`` state rewards; it
+    is refused, with the two unambiguous spellings in the message. Errors name ``name``.
 
     Returns:
         The reward as a C-contiguous float array and whether the input had a batch axis.
     """
     S, A = mdp.n_states, mdp.n_actions
     R = as_float_array(reward, name, ndim=(1, 2, 3))
+    if R.ndim == 2 and S == A and R.shape == (S, S):
+        raise ValueError(
+            f"{name}: shape {R.shape} is ambiguous because S = A = {S}: it reads as one "
+            f"state-action reward (S, A) and as a batch of {S} state rewards (n, S); pass one "
+            f"state-action reward as a batch of one, shape (1, S, A) (e.g. {name}[None]), or "
+            f"the batch of state rewards as shape (n, S, 1) (e.g. {name}[:, :, None])"
+        )
     if R.shape == (S,):
         return R.reshape(1, S, 1), False
     if R.shape == (S, A):
@@ -50,21 +60,34 @@ def reward_to_internal(mdp: TabularMDP, reward, name: str = "reward") -> tuple[n
         return np.ascontiguousarray(R.T[None]), True
     if R.ndim == 3 and R.shape[1:] == (S, A):
         return np.ascontiguousarray(R.transpose(2, 1, 0)), True
+    if R.ndim == 3 and R.shape[1:] == (S, 1):
+        return np.ascontiguousarray(R[:, :, 0].T[None]), True
     raise ValueError(
-        f"{name}: expected shape (S,), (S, A), (n, S) or (n, S, A) with S = {S} and A = {A}, "
-        f"got {R.shape}"
+        f"{name}: expected shape (S,), (S, A), (n, S), (n, S, 1) or (n, S, A) with S = {S} "
+        f"and A = {A}, got {R.shape}"
     )
 
 
 def unambiguous_batch(mdp: TabularMDP, rewards: np.ndarray) -> np.ndarray:
-    """A batch of state rewards ``(n, S)`` that the planners cannot mistake for ``(S, A)``.
+    """A batch of rewards ``(n, S)`` or ``(n, S, A)`` in a shape no planner can misread.
 
-    The planners read a 2-D ``(S, A)`` array as one state-action reward; when a batch has
-    ``n = S`` and ``S = A`` it is repeated over actions as ``(n, S, A)`` instead.
+    A batch of state rewards ``(n, S)`` becomes ``(n, S, 1)`` (a view), which is a batch
+    whatever ``n``, ``S`` and ``A`` are; a 3-D batch is returned as it is.
     """
-    if rewards.ndim == 2 and rewards.shape == (mdp.n_states, mdp.n_actions):
-        return np.broadcast_to(rewards[:, :, None], (*rewards.shape, mdp.n_actions))
+    if rewards.ndim == 2:
+        return rewards[:, :, None]
     return rewards
+
+
+def batch_of_one(mdp: TabularMDP, reward: np.ndarray) -> np.ndarray:
+    """One reward ``(S,)`` or ``(S, A)`` as a batch of one that no planner can misread.
+
+    Returns ``(1, S, 1)`` or ``(1, S, A)`` (views); index the planners' results with ``[0]``.
+    Internal callers planning on one reward they computed use this, so that an MDP with
+    ``S = A`` never meets the ambiguity :func:`reward_to_internal` refuses.
+    """
+    R = np.asarray(reward)
+    return R.reshape(1, mdp.n_states, -1)
 
 
 VALUE_LIMIT = 1e300

@@ -27,7 +27,7 @@ from rewardlearn._validation import (
     check_positive_int,
 )
 from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
-from rewardlearn.envs.shapes import unambiguous_batch
+from rewardlearn.envs.shapes import batch_of_one, unambiguous_batch
 from rewardlearn.planning import policy_evaluation, value_iteration
 
 __all__ = [
@@ -206,7 +206,8 @@ def demonstration_sufficiency(
             f"map_weights: expected ({mdp.n_features},) weights, got shape {map_weights.shape}"
         )
     with _rewards_of("map_weights"):
-        policy = value_iteration(mdp, mdp.reward(map_weights), tol=1e-10).policy
+        one = batch_of_one(mdp, mdp.reward(map_weights))
+        policy = value_iteration(mdp, one, tol=1e-10).policy[0]
     best, judged, uniform = _values(mdp, samples, policy)
     losses = _normalised_loss(best @ mdp.initial, judged @ mdp.initial, uniform @ mdp.initial)
     by_start = _normalised_loss(best, judged, uniform)
