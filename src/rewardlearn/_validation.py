@@ -136,6 +136,14 @@ def _is_real(value) -> bool:
     )
 
 
+def _as_float(value) -> float:
+    """A real number as a float; an integer beyond the float range becomes infinite."""
+    try:
+        return float(value)
+    except OverflowError:
+        return np.inf if value > 0 else -np.inf
+
+
 def check_positive_int(value, name: str) -> int:
     """Return ``value`` as an int, raising if it is not a positive integer (bools are not)."""
     if not _is_int(value) or value < 1:
@@ -197,7 +205,7 @@ def check_number(value, name: str, what: str = "number") -> float:
     """``value`` as a finite float; strings, bools and other objects are refused."""
     if not _is_real(value):
         raise ValueError(f"{name}: expected a finite {what}, got {value!r}")
-    number = float(value)
+    number = _as_float(value)
     if not np.isfinite(number):
         raise ValueError(f"{name}: expected a finite {what}, got {number}")
     return number
@@ -212,7 +220,7 @@ def check_positive(value, name: str, what: str = "number") -> float:
     """``value`` as a positive finite float, else ``{name}: expected a positive {what}``."""
     if not _is_real(value):
         raise ValueError(f"{name}: expected a positive {what}, got {value!r}")
-    number = float(value)
+    number = _as_float(value)
     if not (np.isfinite(number) and number > 0):
         raise ValueError(f"{name}: expected a positive {what}, got {number}")
     return number
@@ -222,7 +230,7 @@ def check_nonnegative(value, name: str, what: str = "number") -> float:
     """``value`` as a finite float >= 0, else ``{name}: expected a non-negative {what}``."""
     if not _is_real(value):
         raise ValueError(f"{name}: expected a non-negative {what}, got {value!r}")
-    number = float(value)
+    number = _as_float(value)
     if not (np.isfinite(number) and number >= 0):
         raise ValueError(f"{name}: expected a non-negative {what}, got {number}")
     return number

@@ -1,12 +1,14 @@
 """Ratings on an ordinal scale: the ordered logit model of White et al. (AAAI 2024)."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from scipy.special import expit
 
 import rewardlearn as rl
 from rewardlearn.feedback import Rating, load_feedback, save_feedback
-from rewardlearn.feedback.ratings import even_cutpoints
+from rewardlearn.feedback.ratings import even_cutpoints, fit_cutpoints
 from rewardlearn.inference import pool_feedback
 from rewardlearn.teachers import BoltzmannTeacher, PerfectTeacher
 from rewardlearn.testing import check_feedback
@@ -107,3 +109,86 @@ def test_ratings_save_load_and_pool(tmp_path):
     np.testing.assert_allclose(sum(item.log_likelihood(W) for item in pooled), total)
     assert Rating(a.options, cutpoints=CUTS).pool_key() is None  # unanswered: not pooled
     check_feedback(a)
+
+
+def _planted_ratings(seed, n, cuts, beta=3.0, d=3):
+    rng = np.random.default_rng(seed)
+    truth = rng.normal(size=d)
+    truth /= np.linalg.norm(truth)
+    options = rng.normal(size=(n, d))
+    levels = np.searchsorted(cuts, beta * options @ truth + rng.logistic(size=n))
+    return truth, Rating(options, levels, cutpoints=even_cutpoints(len(cuts) + 1), beta=beta)
+
+
+PLANTED = np.array([-2.0, -0.8, 0.4, 2.5])  # uneven, unlike the even cut-points assumed
+
+
+def test_cutpoints_are_learned_at_the_planted_weights_and_jointly_with_a_posterior():
+    truth, ratings = _planted_ratings(0, 800, PLANTED)
+    np.testing.assert_allclose(fit_cutpoints(ratings, truth), PLANTED, atol=0.15)
+    # alternate: a posterior under the current cut-points, then the cut-points under it
+    cuts = ratings.cutpoints
+    for step in range(2):
+        current = replace(ratings, cutpoints=cuts)
+        belief = rl.inference.posterior(current, n_samples=400, burn_in=200, rng=step)
+        cuts = fit_cutpoints(current, belief.samples)
+    np.testing.assert_allclose(cuts, PLANTED, atol=0.2)
+    assert rl.metrics.alignment(belief.mean(), truth) > 0.99
+    # learned cut-points predict new ratings better than the even ones assumed at first
+    _, held_out = _planted_ratings(0, 2000, PLANTED)
+    fixed = held_out.log_likelihood(truth)
+    learned = replace(held_out, cutpoints=cuts).log_likelihood(truth)
+    assert learned > fixed + 50
+
+
+def test_learned_cutpoints_stay_finite_when_a_level_is_never_used():
+    truth, ratings = _planted_ratings(1, 200, PLANTED)
+    low = ratings.answered(np.minimum(ratings.chosen, 2))  # nobody rated 4 or 5
+    cuts = fit_cutpoints([low], truth)
+    assert np.all(np.isfinite(cuts)) and np.all(np.diff(cuts) > 0)
+    assert cuts[-1] > cuts[-2] > fit_cutpoints(ratings, truth)[2] - 1.0
+
+
+def test_fit_cutpoints_checks_its_arguments_by_name():
+    truth, ratings = _planted_ratings(2, 20, PLANTED)
+    with pytest.raises(TypeError, match="ratings"):
+        fit_cutpoints("ratings", truth)
+    with pytest.raises(TypeError, match="ratings"):
+        fit_cutpoints([ratings, rl.feedback.Comparison(np.ones((1, 2, 3)))], truth)
+    with pytest.raises(ValueError, match="ratings: expected answered"):
+        fit_cutpoints(ratings.answered(None), truth)
+    with pytest.raises(ValueError, match="ratings: expected items of one number of levels"):
+        fit_cutpoints([ratings, Rating(np.ones((1, 3)), [0], cutpoints=[0.0])], truth)
+    with pytest.raises(ValueError, match="prior_scale"):
+        fit_cutpoints(ratings, truth, prior_scale=1e-9)
+    with pytest.raises(ValueError, match="initial"):
+        fit_cutpoints(ratings, truth, initial=[0.0, 1.0])
+    with pytest.raises(ValueError, match="W"):
+        fit_cutpoints(ratings, np.ones(4))
+
+
+def test_every_acquisition_scores_ratings_or_refuses_them_by_name():
+    from rewardlearn.active import ACQUISITIONS, BATCH_METHODS, select_batch
+
+    rng = np.random.default_rng(3)
+    pool = Rating(rng.normal(size=(40, 3)), cutpoints=CUTS, beta=2.0)
+    samples = rng.normal(size=(60, 3))
+    refused = set()
+    for name, function in ACQUISITIONS.items():
+        try:
+            scores = function(pool, samples, rng=0)
+        except ValueError as error:
+            assert str(error).startswith("query: ") and "Rating" in str(error)
+            refused.add(name)
+            continue
+        assert scores.shape == (40,) and np.all(np.isfinite(scores))
+    assert refused == {"regret", "volume_removal_rss17"}
+    # the information of a rating is the mutual information of its level and the weights
+    p = np.exp(pool.choice_log_probabilities(samples))
+    mean = p.mean(axis=0)
+    direct = -(mean * np.log(mean)).sum(-1) + (p * np.log(p)).sum(-1).mean(0)
+    np.testing.assert_allclose(ACQUISITIONS["mutual_information"](pool, samples), direct)
+    # a batch of ratings is spread over the rated trajectories, by every batch method
+    for method in BATCH_METHODS:
+        chosen = select_batch(pool, samples, 4, method=method, rng=0)
+        assert len(set(chosen.tolist())) == 4, method

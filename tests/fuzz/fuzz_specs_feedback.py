@@ -92,6 +92,39 @@ spec("feedback", "Ranking", [
     BETA,
 ], _fb("Ranking"), examples=40)  # fmt: skip
 
+CUTS = np.array([-1.0, 0.0, 1.5])
+
+
+def _cutpoints(w, v, nullable=False):
+    return st.one_of(array_kind(v, rank_ok=(1,), nullable=nullable),
+                     bad([v[::-1], np.zeros(3), np.array([])]))  # fmt: skip
+
+
+spec("feedback", "Rating", [
+    Arg("options", lambda w: w.batch[:4], _arr),
+    Arg("chosen", lambda w: np.array([0, 3, 1, 2]), _chosen(4, nullable=True)),
+    Arg("cutpoints", CUTS, _cutpoints), BETA,
+], _fb("Rating"), examples=40)  # fmt: skip
+
+spec("feedback", "even_cutpoints", [
+    Arg("levels", 5, int_kind(2)), Arg("spacing", OMIT, float_kind(0.0, low_open=True)),
+], _fb("even_cutpoints"), examples=30)  # fmt: skip
+
+
+def _ratings(w, v):
+    one = rl.feedback.Rating(w.batch[:2], [0, 1], cutpoints=[0.0])
+    return bad([rl.feedback.Rating(w.batch[:2], None, cutpoints=CUTS), [], [v, one], [w.comparison],
+                w.comparison, "ratings", Opaque()], [[v, v]])  # fmt: skip
+
+
+spec("feedback", "fit_cutpoints", [
+    Arg("ratings", lambda w: rl.feedback.Rating(w.batch, [0, 3, 1, 2, 2, 1], cutpoints=CUTS),
+        _ratings),
+    Arg("W", lambda w: w.batch, lambda w, v: _weights(w, v)),
+    Arg("prior_scale", OMIT, float_kind(0.0, low_open=True)),
+    Arg("initial", OMIT, lambda w, v: st.one_of(_cutpoints(w, CUTS, True), bad([CUTS[:2]]))),
+], _fb("fit_cutpoints"), examples=40)  # fmt: skip
+
 
 def _demos(w, v):
     wrong = [[rl.data.Trajectory(np.array([0, w.S]), np.array([0, 0]))],
@@ -177,6 +210,7 @@ def _items(w):
         F.MetaChoice(w.batch[:3], 1), F.ProxyReward(w.mdp, rng.normal(size=(3, d)), 1),
         F.RewardPunish(w.batch[:2], w.batch[2], [True, False]),
         F.SampledDemonstration(w.batch[:2], w.batch[2:6]),
+        F.Rating(w.batch[:3], [0, 2, 3], cutpoints=CUTS, beta=2.0),
     ]  # fmt: skip
 
 

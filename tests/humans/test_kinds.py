@@ -14,7 +14,12 @@ from rewardlearn.humans.domains import QUERY_KINDS, make_domain
 from rewardlearn.humans.kinds import KINDS, QueryKind, get_kind, kind_names, offered, register
 from rewardlearn.humans.kinds.choice import ChoiceKind
 from rewardlearn.humans.kinds.rating import CUTPOINTS, LEVELS
-from rewardlearn.humans.settings import DEFAULT_SETTINGS, SessionSettings, check_settings
+from rewardlearn.humans.settings import (
+    DEFAULT_SETTINGS,
+    SessionSettings,
+    check_settings,
+    query_kinds,
+)
 from rewardlearn.humans.terminal import HELP, parse, render
 
 STATIC = Path(str(resources.files("rewardlearn.web") / "static"))
@@ -149,3 +154,33 @@ def test_a_kind_that_forgets_a_piece_cannot_be_built():
 
     with pytest.raises(TypeError, match="feedback"):
         WithoutFeedback()
+
+
+def test_a_rating_session_asks_by_its_own_acquisition_and_refuses_one_that_cannot_score_it(
+    tmp_path,
+):
+    from rewardlearn.active import ACQUISITIONS
+    from rewardlearn.humans.pools import pool, spread_subset
+
+    first = {}
+    for acquisition in ("mutual_information", "disagreement", "max_entropy"):
+        manager = SessionManager(tmp_path / f"{acquisition}.db", {"queries": 3})
+        token = manager.create(query="rating", acquisition=acquisition, seed=4)
+        settings = SessionSettings.from_dict(
+            {"queries": 3, "query": "rating", "acquisition": acquisition, "seed": 4}
+        )
+        belief = manager.belief(token)
+        candidates = pool(settings.env, settings.pool_seed, "rating", settings.options,
+                          settings.beta, settings.tie)  # fmt: skip
+        samples = spread_subset(belief.samples, settings.scoring_samples)
+        expected = np.argmax(ACQUISITIONS[acquisition](candidates, samples, rng=0))
+        manager.state(token)
+        first[acquisition] = manager.store.queries(token)[0][1]["pool_index"]
+        assert first[acquisition] == expected, acquisition
+    for acquisition in ("regret", "volume_removal_rss17"):
+        with pytest.raises(ValueError, match=rf"acquisition: {acquisition} cannot choose "
+                           r"'rating' queries \(query: .*Rating query has no options"):  # fmt: skip
+            SessionManager(tmp_path / "refused.db").create(query="rating", acquisition=acquisition)
+    assert len(set(first.values())) > 1  # the acquisitions disagree, so each was used
+    assert "rating" not in query_kinds("driver", "regret")
+    assert "rating" in query_kinds("driver", "disagreement")

@@ -251,7 +251,8 @@ def test_gymnasium_tasks_are_shown_as_rendered_frames(tmp_path):
 
 def test_only_the_query_kinds_an_acquisition_can_score_are_offered(tmp_path):
     client = client_for(tmp_path / "s.db", acquisition="volume_removal_rss17")
-    assert client.get("/api/config").json()["query_kinds"] == ["comparison", "rating"]
+    # ratings have one option each, which the pairwise formula cannot compare
+    assert client.get("/api/config").json()["query_kinds"] == ["comparison"]
     refused = client.post("/api/sessions", json={"query": "ranking"})
     assert refused.status_code == 422 and "expected one of comparison" in refused.json()["error"]
     with pytest.raises(ValueError, match="pairwise"):

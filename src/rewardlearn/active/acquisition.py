@@ -2,12 +2,14 @@
 
 Every function is ``f(queries, samples, *, rng=None)``: it scores a pool of unanswered
 queries (any choice-type feedback from :mod:`rewardlearn.feedback` with m queries: pairs,
-K-way choices, weak comparisons, rankings) against posterior samples ``(n, d)`` and returns
-``(m,)`` scores, higher is better; ``rng`` (a seed or Generator) is used by the functions
+K-way choices, weak comparisons, rankings, ratings; a feedback type is one when it has
+``n_choices``, the answers each query offers) against posterior samples ``(n, d)`` and
+returns ``(m,)`` scores, higher is better; ``rng`` (a seed or Generator) is used by the functions
 that draw and ignored by the others. The answer model is the query's own:
 ``P_w(c) = exp(q.choice_log_probabilities(w))``. A function that cannot score a kind of query
-raises ValueError naming ``query`` (one-option queries for all of them, more than two
-options for ``volume_removal_rss17``). Each is registered in :data:`ACQUISITIONS` where it is
+raises ValueError naming ``query`` (one-option choices for all of them, more than two
+options for ``volume_removal_rss17``, ratings for the two that compare a query's options,
+``regret`` and ``volume_removal_rss17``). Each is registered in :data:`ACQUISITIONS` where it is
 defined, by :func:`register_acquisition`, and :func:`rewardlearn.testing.check_acquisition`
 proves a new one keeps the contract.
 
@@ -38,7 +40,7 @@ from dataclasses import replace
 import numpy as np
 
 from rewardlearn._validation import as_float_array, as_rng
-from rewardlearn.feedback.base import as_weights
+from rewardlearn.feedback.base import Feedback, as_weights
 from rewardlearn.feedback.choices import Choice, Comparison, WeakComparison
 
 __all__ = [
@@ -119,26 +121,46 @@ _CACHE_CHUNK = 262_144
 
 
 def _check_query(query, name: str = "query") -> Choice:
-    """``query`` itself, raising unless it is a choice-type pool with at least two options.
+    """``query`` itself, raising unless it is a pool of choice-type queries of >= 2 answers.
+
+    A choice-type pool is a feedback item whose class has ``n_choices`` (the answers each
+    query offers) and whose ``options`` index the queries first: the
+    :class:`~rewardlearn.feedback.Choice` family (comparisons, weak comparisons, K-way
+    choices, rankings) and :class:`~rewardlearn.feedback.Rating`.
 
     Raises:
-        TypeError: If ``query`` is not a :class:`~rewardlearn.feedback.Choice` (a
-            comparison, weak comparison, K-way choice or ranking).
-        ValueError: If its queries have fewer than two options: a one-option query has
-            only one answer and tells nothing.
+        TypeError: If ``query`` is not such a pool.
+        ValueError: If its queries offer fewer than two answers (a one-option choice):
+            a query with one answer tells nothing.
     """
-    if not isinstance(query, Choice):
+    if not isinstance(query, Feedback) or not hasattr(type(query), "n_choices"):
         raise TypeError(
-            f"{name}: expected a pool of choice queries (Choice, Comparison, WeakComparison "
-            f"or Ranking), got {type(query).__name__}"
+            f"{name}: expected a pool of choice-type queries (Choice, Comparison, "
+            f"WeakComparison, Ranking or Rating), got {type(query).__name__}"
         )
     options = getattr(query, "options", None)
-    if not isinstance(options, np.ndarray) or options.ndim != 3 or options.shape[1] < 2:
+    if isinstance(query, Choice) and (
+        not isinstance(options, np.ndarray) or options.ndim != 3 or options.shape[1] < 2
+    ):
         shape = getattr(options, "shape", None)
         raise ValueError(
             f"{name}: expected queries of at least two options each, got options of shape {shape}"
         )
     return query
+
+
+def _compared_options(query, function: str) -> np.ndarray:
+    """The ``(m, K, d)`` options of a choice pool, for a function that compares them.
+
+    Raises:
+        ValueError: If ``query`` is not of the Choice family (a rating shows one option).
+    """
+    if not isinstance(query, Choice):
+        raise ValueError(
+            f"query: {function} compares the options of each query, and a "
+            f"{type(query).__name__} query has no options to compare"
+        )
+    return query.options
 
 
 def _samples(W, query: Choice) -> np.ndarray:
@@ -174,7 +196,7 @@ def _softmax_parts(query: Choice, W: np.ndarray):
     entropy of each sample's answer. Every reduction over the few answers runs answer by
     answer on contiguous blocks.
     """
-    C = query.options.shape[1] + query.extra_choices
+    C = query.n_choices
     for part in _chunks(query, len(W), C):
         piece = replace(query, options=query.options[part], chosen=None)
         U = piece.option_utilities(W)
@@ -202,8 +224,7 @@ def _answer_probabilities(query: Choice, W: np.ndarray):
         for part, P, _ in _softmax_parts(query, W):
             yield part, np.moveaxis(P, 0, -1)
         return
-    C = query.options.shape[1] + query.extra_choices
-    for part in _chunks(query, len(W), C):
+    for part in _chunks(query, len(W), query.n_choices):
         piece = replace(query, options=query.options[part], chosen=None)
         yield part, np.exp(piece.choice_log_probabilities(W))
 
@@ -283,6 +304,7 @@ def volume_removal_rss17(query: Choice, W, *, rng=None) -> np.ndarray:
     """
     W = _samples(W, query)
     _check_rng(rng)
+    _compared_options(query, "volume_removal_rss17")
     if query.options.shape[1] != 2:
         raise ValueError(
             f"query: volume_removal_rss17 is defined for pairwise queries (two options "
@@ -314,6 +336,7 @@ def regret(query: Choice, W, *, rng=None) -> np.ndarray:
     """Max over samples of the regret of taking the option the posterior mean prefers."""
     W = _samples(W, query)
     _check_rng(rng)
+    _compared_options(query, "regret")
     returns = np.einsum("nd,mkd->nmk", W, query.options)  # (n, m, K)
     preferred = np.argmax(query.options @ W.mean(axis=0), axis=1)  # (m,)
     taken = np.take_along_axis(returns, preferred[None, :, None], axis=2)[..., 0]

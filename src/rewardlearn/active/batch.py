@@ -36,8 +36,14 @@ def cdist(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def _embedding(candidates: Choice) -> np.ndarray:
-    """Where each query sits: ``psi`` for pairs, the flattened differences to option 0 else."""
+    """Where each query sits: ``psi`` for pairs, differences to option 0, rated features.
+
+    Pairs sit at ``psi``, more options at the flattened differences to option 0, and a
+    rating at the rated trajectory's features.
+    """
     options = candidates.options
+    if options.ndim == 2:
+        return options
     return (options[:, :1] - options[:, 1:]).reshape(len(options), -1)
 
 

@@ -40,7 +40,7 @@ from rewardlearn.feedback.io import (
     load_feedback,
     save_feedback,
 )
-from rewardlearn.feedback.ratings import Rating
+from rewardlearn.feedback.ratings import Rating, even_cutpoints, fit_cutpoints
 
 __all__ = [
     "FEEDBACK_SCHEMA_VERSION",
@@ -66,9 +66,11 @@ __all__ = [
     "action_counts",
     "as_weights",
     "boltzmann_log_likelihood",
+    "even_cutpoints",
     "feedback_metadata",
     "feedback_to_text",
     "feedback_types",
+    "fit_cutpoints",
     "load_feedback",
     "log_softmax_choice",
     "save_feedback",

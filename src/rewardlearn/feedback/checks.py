@@ -9,11 +9,11 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
-from numbers import Integral, Real
+from numbers import Integral
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import as_float_array, check_positive
 from rewardlearn.envs.mdp import TabularMDP
 
 __all__ = [
@@ -46,15 +46,7 @@ def check_mdp(mdp, name: str = "mdp") -> TabularMDP:
 
 def check_rationality(value, name: str = "beta", what: str = "rationality") -> float:
     """``value`` as a positive finite float; booleans, strings and arrays are refused."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, Real):
-        raise ValueError(f"{name}: expected a positive {what}, got {value!r}")
-    try:
-        number = float(value)
-    except OverflowError:  # an integer beyond the float range
-        number = np.inf
-    if not (np.isfinite(number) and number > 0):
-        raise ValueError(f"{name}: expected a positive {what}, got {number}")
-    return number
+    return check_positive(value, name, what)
 
 
 @contextmanager

@@ -97,6 +97,11 @@ class Choice(Feedback):
         """Number of answers m."""
         return self.options.shape[0]
 
+    @property
+    def n_choices(self) -> int:
+        """Answers each query offers: its K options (and a tie, for a weak comparison)."""
+        return self.options.shape[1] + self.extra_choices
+
     def _utilities(self, W) -> tuple[np.ndarray, bool]:
         weights, single = self._weights(W)
         m, K, d = self.options.shape

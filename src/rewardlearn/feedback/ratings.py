@@ -9,6 +9,11 @@ increasing cut-points ``c_1 < ... < c_{K-1}``,
 so the rating is a choice among the K levels, each picked with probability
 ``sigmoid(c_k - u) - sigmoid(c_{k-1} - u)`` (``c_0 = -inf``, ``c_K = +inf``): a
 reward-rational choice (Jeon, Milli & Dragan 2020) whose choice set is the scale.
+
+Cut-points are fixed per item, or learned: :func:`fit_cutpoints` gives the most probable
+cut-points of a set of ratings under reward weights or posterior samples, and alternating
+it with a posterior over the weights learns both (an EM-like scheme; the ordered-logit
+log-likelihood is concave in the cut-points, so each step has one optimum).
 """
 
 from __future__ import annotations
@@ -18,12 +23,12 @@ from dataclasses import KW_ONLY, dataclass, replace
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import as_float_array, check_positive
 from rewardlearn.feedback.base import Feedback, largest_row_norm, weight_limit
 from rewardlearn.feedback.checks import as_chosen, check_rationality, feature_rows
 from rewardlearn.feedback.records import Field
 
-__all__ = ["Rating", "as_cutpoints", "even_cutpoints"]
+__all__ = ["Rating", "as_cutpoints", "even_cutpoints", "fit_cutpoints"]
 
 
 def as_cutpoints(cutpoints, name: str = "cutpoints") -> np.ndarray:
@@ -125,6 +130,11 @@ class Rating(Feedback):
         """Levels K of the scale."""
         return len(self.cutpoints) + 1
 
+    @property
+    def n_choices(self) -> int:
+        """Answers each rating query offers: the K levels."""
+        return self.n_levels
+
     def _bounds(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(K,)`` upper and lower cut-point of each level, and the log of its width term."""
         upper = np.append(self.cutpoints, np.inf)
@@ -181,3 +191,98 @@ class Rating(Feedback):
     def answered(self, chosen) -> Rating:
         """The same options with these ratings (level indices)."""
         return replace(self, chosen=chosen)
+
+
+_FIRST_CUT = 1e4
+_LOG_GAP = (-10.0, 20.0)
+
+
+def _level_gradients(u, chosen, cutpoints) -> tuple[float, np.ndarray]:
+    """Sum of ``log P(chosen | u)`` over ``(n, m)`` utilities and its gradient in the cuts."""
+    upper = np.append(cutpoints, np.inf)[chosen]
+    lower = np.insert(cutpoints, 0, -np.inf)[chosen]
+    with np.errstate(over="ignore"):
+        width = np.log(-np.expm1(lower - upper))
+    log_p = Rating._log_level(u, upper, lower, width)  # (n, m)
+    with np.errstate(invalid="ignore"):
+        # d log p / d upper = sigmoid'(upper - u) / p, d / d lower = -sigmoid'(lower - u) / p
+        up = np.exp(_log_sigmoid(upper - u) + _log_sigmoid(u - upper) - log_p)
+        down = np.exp(_log_sigmoid(lower - u) + _log_sigmoid(u - lower) - log_p)
+    up, down = np.nan_to_num(up), np.nan_to_num(down)  # the open ends have no cut-point
+    K = len(cutpoints) + 1
+    gradient = np.bincount(chosen, up.sum(axis=0), K)[: K - 1]
+    gradient -= np.bincount(chosen, down.sum(axis=0), K)[1:]
+    return float(log_p.sum()), gradient
+
+
+def fit_cutpoints(ratings, W, *, prior_scale: float = 10.0, initial=None) -> np.ndarray:
+    """The most probable cut-points of ratings given reward weights or posterior samples.
+
+    Maximises ``mean_w sum_i log P(k_i | beta_i w . Phi_i, c) - |c|^2 / (2 prior_scale^2)``
+    over increasing cut-points (parametrised as ``c_1`` and log-gaps; L-BFGS-B with the
+    exact gradient, ``|c_1| <= 1e4`` and gaps between 5e-5 and 5e8). Averaging over
+    posterior samples makes it the M-step of an EM-like scheme: alternate it with
+    :func:`rewardlearn.inference.posterior` on ratings carrying the cut-points found
+    (``dataclasses.replace(item, cutpoints=c)``) to learn both. The weak Gaussian prior
+    keeps a level nobody used from pushing its cut-point to infinity.
+
+    Args:
+        ratings: A :class:`Rating` or a list (or tuple) of them, answered, of one number
+            of levels and one feature dimension d.
+        W: ``(d,)`` reward weights or ``(n, d)`` posterior samples.
+        prior_scale: Standard deviation of the Gaussian prior on each cut-point, in
+            [1e-3, 1e6].
+        initial: ``(K - 1,)`` starting cut-points; the first item's by default.
+
+    Returns:
+        ``(K - 1,)`` strictly increasing cut-points.
+
+    Raises:
+        TypeError: If ``ratings`` holds something other than ratings.
+        ValueError: If they are unanswered, empty, or disagree on the levels or d, or W
+            does not match them.
+    """
+    import scipy.optimize
+
+    if isinstance(ratings, Rating):
+        items = [ratings]
+    elif isinstance(ratings, (list, tuple)):
+        items = list(ratings)
+    else:
+        raise TypeError(
+            f"ratings: expected a Rating or a list of them, got {type(ratings).__name__}"
+        )
+    if not items or not all(isinstance(item, Rating) for item in items):
+        raise TypeError("ratings: expected a Rating or a non-empty sequence of Rating items")
+    K, d = items[0].n_levels, items[0].n_features
+    if any(item.n_levels != K or item.n_features != d for item in items):
+        raise ValueError("ratings: expected items of one number of levels and one dimension d")
+    if any(item.chosen is None for item in items):
+        raise ValueError("ratings: expected answered ratings, got a query not yet answered")
+    scale = check_positive(prior_scale, "prior_scale")
+    if not 1e-3 <= scale <= 1e6:
+        raise ValueError(f"prior_scale: expected a value in [1e-3, 1e6], got {scale:g}")
+    utilities = np.concatenate([item._utilities(W)[0] for item in items], axis=1)  # (n, m)
+    chosen = np.concatenate([item._answered() for item in items])
+    start = as_cutpoints(items[0].cutpoints if initial is None else initial, "initial")
+    if len(start) != K - 1:
+        raise ValueError(f"initial: expected {K - 1} cut-points, got {len(start)}")
+    n = len(utilities)
+
+    def cuts(theta):
+        return theta[0] + np.concatenate([[0.0], np.cumsum(np.exp(theta[1:]))])
+
+    def negative(theta):
+        c = cuts(theta)
+        value, by_cut = _level_gradients(utilities, chosen, c)
+        value, by_cut = value / n - c @ c / (2 * scale**2), by_cut / n - c / scale**2
+        tail = np.cumsum(by_cut[::-1])[::-1]  # d c_j / d theta_k = exp(theta_k) for j >= k
+        return -value, -np.concatenate([[tail[0]], np.exp(theta[1:]) * tail[1:]])
+
+    # bounded so that cut-points stay finite and distinct: |c_1| <= 1e4, gaps in [5e-5, 5e8]
+    bounds = [(-_FIRST_CUT, _FIRST_CUT)] + [_LOG_GAP] * (K - 2)
+    with np.errstate(divide="ignore", over="ignore"):
+        theta = np.concatenate([[start[0]], np.log(np.diff(start))])
+    theta = np.clip(theta, *np.array(bounds).T)
+    best = scipy.optimize.minimize(negative, theta, jac=True, method="L-BFGS-B", bounds=bounds)
+    return as_cutpoints(cuts(best.x), "cutpoints")

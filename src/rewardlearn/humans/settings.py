@@ -42,17 +42,25 @@ equal"; ``options``: K for choices and rankings; ``particles``: size of the beli
 acquisition function sees; ``pool_seed``: the seed of the domain's trajectories.
 """
 
-_PAIRWISE_ONLY = ("volume_removal_rss17",)  # their formulas need two options
 _LOWEST = {"queries": 1, "particles": 10, "moves": 0, "options": 2, "scoring_samples": 10,
            "pool_seed": 0}  # fmt: skip
 
 
-def query_kinds(env: str, acquisition: str, pool_seed: int = 0) -> tuple[str, ...]:
-    """The kinds of query a session in ``env`` with this acquisition function can ask."""
-    kinds = make_domain(env, int(pool_seed)).query_kinds
-    if acquisition in _PAIRWISE_ONLY:
-        return tuple(kind for kind in kinds if not get_kind(kind).many_options)
-    return kinds
+def _refusal(domain, kind: str, acquisition: str, options: int) -> str | None:
+    return get_kind(kind).acquisition_refusal(domain, acquisition, options)
+
+
+def query_kinds(
+    env: str, acquisition: str, pool_seed: int = 0, options: int = 3
+) -> tuple[str, ...]:
+    """The kinds of query a session in ``env`` with this acquisition function can ask.
+
+    A kind is left out when the acquisition function refuses to score its queries (of
+    ``options`` options, for kinds that show several), as ``regret`` refuses ratings.
+    """
+    domain = make_domain(env, int(pool_seed))
+    return tuple(kind for kind in domain.query_kinds
+                 if _refusal(domain, kind, acquisition, options) is None)  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,12 +116,11 @@ class SessionSettings:
                 f"not {merged['query']!r}"
             )
         acquisition_function(merged["acquisition"])
-        if merged["query"] not in query_kinds(
-            merged["env"], merged["acquisition"], merged["pool_seed"]
-        ):
+        refusal = _refusal(domain, merged["query"], merged["acquisition"], merged["options"])
+        if refusal is not None:
             raise ValueError(
-                f"acquisition: {merged['acquisition']} is defined for pairwise queries, not "
-                f"{merged['query']!r}"
+                f"acquisition: {merged['acquisition']} cannot choose {merged['query']!r} "
+                f"queries ({refusal})"
             )
         if merged["options"] > len(domain.features):
             raise ValueError(f"options: the pool has only {len(domain.features)} trajectories")

@@ -43,7 +43,7 @@ def _log_beta_prior(value) -> tuple[float, float]:
         mean, sd = value
     except (TypeError, ValueError):
         raise ValueError(f"log_beta_prior: expected a pair (mean, sd), got {value!r}") from None
-    mean = mh.check_real(mean, "log_beta_prior", "a finite mean")
+    mean = mh.check_real(mean, "log_beta_prior", "mean")
     if abs(mean) > mh.LOG_BETA_BOUND:
         raise ValueError(f"log_beta_prior: expected a mean within +-{mh.LOG_BETA_BOUND:g}")
     return mean, mh.check_real(sd, "log_beta_prior", "sd", positive=True)
@@ -94,7 +94,7 @@ class SampleBelief:
 
     def interval(self, level: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
         """Equal-tailed credible interval of each weight: ``(low (d,), high (d,))``."""
-        level = mh.check_real(level, "level", "a probability in (0, 1)")
+        level = mh.check_real(level, "level", "probability in (0, 1)")
         if not 0.0 < level < 1.0:
             raise ValueError(f"level: expected a probability in (0, 1), got {level}")
         tail = (1.0 - level) / 2.0

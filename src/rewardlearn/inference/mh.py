@@ -13,7 +13,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array
+from rewardlearn._validation import as_float_array, check_number, check_positive
 
 __all__ = [
     "LogDensity",
@@ -130,15 +130,13 @@ def check_real(value, name: str, what: str, *, positive: bool = False) -> float:
         TypeError: If it is not a real number; bools and strings are refused, not cast.
         ValueError: If it is NaN, infinite, or not positive when it must be.
     """
-    what = f"a positive {what}" if positive else what
     if isinstance(value, (bool, np.bool_)) or not isinstance(
         value, (int, float, np.integer, np.floating)
     ):
-        raise TypeError(f"{name}: expected {what}, got {value!r}")
-    number = float(value)
-    if not np.isfinite(number) or (positive and not number > 0):
-        raise ValueError(f"{name}: expected {what}, got {number}")
-    return number
+        raise TypeError(
+            f"{name}: expected {'a positive ' if positive else ''}{what}, got {value!r}"
+        )
+    return (check_positive if positive else check_number)(value, name, what)
 
 
 MAX_STEP_SIZE = 10.0

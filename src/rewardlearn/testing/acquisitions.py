@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 
 from rewardlearn.feedback.choices import Choice, Comparison
+from rewardlearn.feedback.ratings import Rating
 
 __all__ = ["check_acquisition"]
 
@@ -62,8 +63,8 @@ def check_acquisition(f, *, rng: int = 0) -> None:
     defaults); a pool of m pairs and samples ``(n, d)`` (n = 40 and n = 1) give finite real
     scores ``(m,)``; the same seed gives the same scores; permuting the queries permutes the
     scores (unless the scores do not depend on the queries at all, as for a random baseline);
-    samples ``(0, d)`` raise ValueError; a pool of three-option queries is scored the same
-    way or refused with ValueError.
+    samples ``(0, d)`` raise ValueError; pools of three-option queries and of ratings (one
+    option, four levels) are scored the same way or refused with ValueError.
 
     Args:
         f: The acquisition function.
@@ -113,3 +114,6 @@ def check_acquisition(f, *, rng: int = 0) -> None:
     choices = Choice(draw.normal(size=(_M, 3, _D)))
     with contextlib.suppress(ValueError):  # refusing a kind of query is allowed
         _scores(f, choices, samples, seed, "scores three-option queries or refuses them")
+    ratings = Rating(draw.normal(size=(_M, _D)), cutpoints=[-1.0, 0.0, 1.0])
+    with contextlib.suppress(ValueError):
+        _scores(f, ratings, samples, seed, "scores rating queries or refuses them")

@@ -100,8 +100,9 @@ def create_app(
     if not isinstance(store, SessionStore):
         store = SessionStore(store)
     manager = SessionManager(store, settings)
+    defaults = manager.defaults
     kinds = query_kinds(
-        manager.defaults["env"], manager.defaults["acquisition"], manager.defaults["pool_seed"]
+        defaults["env"], defaults["acquisition"], defaults["pool_seed"], defaults["options"]
     )
     app = fastapi.FastAPI(title="rewardlearn", docs_url=None, redoc_url=None, openapi_url=None)
     app.state.manager = manager

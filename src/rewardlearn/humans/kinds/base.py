@@ -84,6 +84,15 @@ class QueryKind(ABC):
         """Refuse settings this kind cannot serve (ValueError naming the setting)."""
         return None  # every setting serves a kind that does not say otherwise
 
+    def acquisition_refusal(self, domain, acquisition: str, options: int) -> str | None:
+        """Why ``acquisition`` cannot choose this kind's queries in ``domain``, or None.
+
+        A kind whose queries an acquisition function scores asks that function to score a
+        small pool of them; the function's own ValueError is the reason. Kinds that choose
+        their queries otherwise (a planner, a random cell) return None.
+        """
+        return None
+
     @abstractmethod
     def next_record(self, settings, belief, domain, rng, used: set) -> dict:
         """The stored record of the next query.

@@ -65,6 +65,18 @@ class PoolKind(QueryKind):
         """``(m,)`` scores of the pool's queries by the session's acquisition function."""
         return score(candidates, samples, acquisition, rng=rng)
 
+    def acquisition_refusal(self, domain, acquisition: str, options: int) -> str | None:
+        """The acquisition's ValueError on two of this kind's queries, or None if it scores them."""
+        features = np.asarray(domain.features)
+        members = self.pool_members(len(features), 0, options)[:2]
+        probe = self.batch(features[members], None, 1.0, 0.5)
+        try:
+            self.scores(probe, np.zeros((2, features.shape[-1])), acquisition,
+                        np.random.default_rng(0))  # fmt: skip
+        except ValueError as error:
+            return str(error)
+        return None
+
     def display(self, domain, record: dict) -> dict:
         """The options as the domain shows them, and a line of text for each."""
         members = record["trajectories"]

@@ -25,27 +25,13 @@ so a trajectory of reward 0 is most likely rated 3 and each level asks for about
 ``1 / beta`` more reward than the one below."""
 
 
-def _mutual_information(candidates: Rating, samples: np.ndarray) -> np.ndarray:
-    """``(m,)`` information each rating query gives about the weights, in nats.
-
-    ``H(mean_w P_w) - mean_w H(P_w)`` over the K levels (Houlsby et al. 2011's BALD, the
-    acquisition the pool kinds use by default).
-    """
-    log_p = candidates.choice_log_probabilities(samples)  # (n, m, K)
-    p = np.exp(log_p)
-    mean = p.mean(axis=0)
-    marginal = -(mean * np.log(np.maximum(mean, 1e-300))).sum(axis=-1)
-    conditional = -(p * log_p).sum(axis=-1).mean(axis=0)
-    return marginal - conditional
-
-
 class RatingKind(PoolKind):
     """``{"rating": k}`` with ``k`` in 1..K, stored as given (K = :data:`LEVELS`).
 
-    The pool is one query per trajectory of the domain. Queries are scored by the
-    information a rating gives (:func:`_mutual_information`) whatever the session's
-    acquisition function, which are defined for choices among options, except that
-    ``random`` draws them at random.
+    The pool is one query per trajectory of the domain, scored by the session's
+    acquisition function over the K levels (the mutual information of a rating by default);
+    ``regret`` and ``volume_removal_rss17``, which compare a query's options, refuse it and
+    so are not offered with ratings.
     """
 
     name = "rating"
@@ -63,12 +49,6 @@ class RatingKind(PoolKind):
         features = np.asarray(features)
         rows = features.reshape(-1, features.shape[-1])
         return Rating(rows, chosen, cutpoints=CUTPOINTS, beta=beta)
-
-    def scores(self, candidates, samples: np.ndarray, acquisition: str, rng) -> np.ndarray:
-        """The information of each rating (:func:`_mutual_information`), or random draws."""
-        if acquisition == "random":
-            return rng.random(len(candidates))
-        return _mutual_information(candidates, samples)
 
     def display(self, domain, record: dict) -> dict:
         """The one trajectory as the domain shows it, its text and the number of levels."""

@@ -1,8 +1,8 @@
 // The session page: shows the pending query, sends the answer, shows what was learned.
 // An answer is kept (and retried) until the server acknowledges that it is stored. Each
 // query kind is drawn by its own module, kinds/{kind}.js, loaded by the kind's name: it
-// exports the prompt, the hint and render(query, stage, controls, {domain, send}), which
-// returns the kind's keyboard handler.
+// exports the prompt and the hint (text, or functions of the query) and
+// render(query, stage, controls, {domain, send}), which returns the kind's keyboard handler.
 import {stopAnimations, svgElement} from "./draw.js";
 
 const token = decodeURIComponent(window.location.pathname.split("/").pop());
@@ -163,8 +163,10 @@ async function render(state) {
     keyHandler = null;
     return;
   }
-  document.getElementById("prompt").textContent = `Question ${answered + 1}: ${kind.prompt}`;
-  document.getElementById("hint").textContent = kind.hint;
+  // a kind's prompt and hint are text, or functions of the query (a scale's length, ...)
+  const text = (value) => (typeof value === "function" ? value(query) : value);
+  document.getElementById("prompt").textContent = `Question ${answered + 1}: ${text(kind.prompt)}`;
+  document.getElementById("hint").textContent = text(kind.hint);
   document.getElementById("query").dataset.queryId = String(query.id);
   keyHandler = kind.render(query, stage, controls, {domain, send});
 }

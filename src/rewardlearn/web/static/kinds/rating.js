@@ -1,13 +1,16 @@
 // Ratings: one trajectory scored from 1 (worst) to K (best), by click or number key.
 import {button, highlightable, showOptions, skipButton} from "../draw.js";
 
-export const prompt = "How good is this, from 1 (worst) to 5 (best)?";
-export const hint =
-  "Press its score (1 to 5) or click it, or ← / → then space; r replays; s skips.";
+const levelsOf = (query) => query.levels || 5;
+export const prompt = (query) =>
+  `How good is this, from 1 (worst) to ${levelsOf(query)} (best)?`;
+export const hint = (query) =>
+  `Press its score (1 to ${levelsOf(query)}) or click it, or ← / → then space; r replays; ` +
+  "s skips.";
 
 export function render(query, stage, controls, {domain, send}) {
   const {play} = showOptions(query, stage, domain);
-  const levels = query.levels || 5;
+  const levels = levelsOf(query);
   const buttons = Array.from({length: levels}, (_, i) => button(
     i === 0 ? "1 (worst)" : i === levels - 1 ? `${levels} (best)` : String(i + 1),
     () => send({rating: i + 1}), {"data-answer": String(i + 1)}));
@@ -17,7 +20,7 @@ export function render(query, stage, controls, {domain, send}) {
   const move = highlightable(buttons, Math.floor(levels / 2));
   return (event) => {
     const number = Number.parseInt(event.key, 10);
-    if (number >= 1 && number <= levels) { buttons[number - 1].click(); return true; }
+    if (levels <= 9 && number >= 1 && number <= levels) { buttons[number - 1].click(); return true; }
     if (event.key === "r") { play(); return true; }
     if (event.key === "s") { send({skip: true}); return true; }
     return move(event);
