@@ -3,7 +3,8 @@
 // query kind is drawn by its own module, kinds/{kind}.js, loaded by the kind's name: it
 // exports the prompt and the hint (text, or functions of the query) and
 // render(query, stage, controls, {domain, send}), which returns the kind's keyboard handler.
-import {stopAnimations, svgElement} from "./draw.js";
+import {stopAnimations} from "./draw.js";
+import {drawEstimate} from "./estimate.js";
 
 const token = decodeURIComponent(window.location.pathname.split("/").pop());
 const api = `/api/sessions/${encodeURIComponent(token)}`;
@@ -31,40 +32,6 @@ function kindModule(name) {
   if (!/^[a-z][a-z0-9_]*$/.test(name)) return Promise.reject(new Error(`unknown query kind ${name}`));
   if (!kinds.has(name)) kinds.set(name, import(`./kinds/${name}.js`));
   return kinds.get(name);
-}
-
-// ---------------------------------------------------------------- the estimate
-
-function drawEstimate(state) {
-  const svg = document.getElementById("estimate");
-  svg.replaceChildren();
-  const rowHeight = 28;
-  const left = 110;
-  const width = 170;
-  const names = state.features;
-  svg.setAttribute("height", names.length * rowHeight + 24);
-  const toX = (value) => left + (value + 1) / 2 * width;
-  const axis = svgElement("line", {x1: toX(0), x2: toX(0), y1: 0,
-    y2: names.length * rowHeight, stroke: "#999999", "stroke-dasharray": "3,3"});
-  svg.appendChild(axis);
-  names.forEach((name, i) => {
-    const y = i * rowHeight + rowHeight / 2;
-    const text = svgElement("text", {x: left - 8, y: y + 4, "text-anchor": "end",
-      class: "feature-name"});
-    text.textContent = name;
-    svg.appendChild(text);
-    svg.appendChild(svgElement("line", {x1: toX(state.estimate.low[i]),
-      x2: toX(state.estimate.high[i]), y1: y, y2: y, stroke: "#2a9d8f", "stroke-width": 6,
-      "stroke-linecap": "round", class: "interval"}));
-    svg.appendChild(svgElement("circle", {cx: toX(state.estimate.mean[i]), cy: y, r: 5,
-      fill: "#264653", class: "mean"}));
-  });
-  for (const value of [-1, 0, 1]) {
-    const tick = svgElement("text", {x: toX(value), y: names.length * rowHeight + 16,
-      "text-anchor": "middle", class: "tick"});
-    tick.textContent = String(value);
-    svg.appendChild(tick);
-  }
 }
 
 // ---------------------------------------------------------------- answering
@@ -150,7 +117,7 @@ async function render(state) {
     `${state.answered} answered` + (state.skipped ? `, ${state.skipped} skipped` : "") +
     ` of ${state.total}`;
   document.getElementById("bar-fill").style.width = `${100 * answered / state.total}%`;
-  drawEstimate(state);
+  drawEstimate(state, domain);
   const stage = document.getElementById("stage");
   const controls = document.getElementById("controls");
   stage.replaceChildren();
