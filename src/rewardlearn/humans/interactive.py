@@ -13,16 +13,21 @@ durably, updates a :class:`rewardlearn.inference.ParticleBelief` and picks the n
 - demonstrations start where the belief's value-at-risk is highest (ActiveVaR, Brown et al.
   2018), or at random with ``acquisition="random"``.
 
-Any query may be skipped. The belief is a pure function of the session's settings and its
-stored answers (every random draw is seeded by the session seed and the query id), so after
-a restart replaying the answers rebuilds the same belief and the same next query.
+Any query may be skipped, and the last answer undone while the query after it is pending
+(:meth:`SessionManager.undo`): the undo is stored as that query's answer (``{"undo": true}``),
+the belief returns to what it was before the undone answer, and the undone query is asked
+again. Nothing is deleted, so an export shows every answer and every undo.
+
+The belief is a pure function of the session's settings and its stored answers (every
+random draw is seeded by the session seed and the query id), so after a restart replaying
+the answers rebuilds the same belief and the same next query.
 """
 
 from __future__ import annotations
 
 import os
 import threading
-from dataclasses import dataclass, field
+import time
 
 import numpy as np
 
@@ -30,6 +35,7 @@ from rewardlearn.feedback.io import feedback_to_text
 from rewardlearn.humans.answers import InvalidAnswerError, display, is_integer, normalise
 from rewardlearn.humans.domains import make_domain
 from rewardlearn.humans.kinds import get_kind
+from rewardlearn.humans.progress import UNDO, NothingToUndoError, SessionProgress
 from rewardlearn.humans.settings import DEFAULT_SETTINGS, SessionSettings, query_kinds
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
@@ -39,32 +45,14 @@ from rewardlearn.humans.store import (
 )
 from rewardlearn.inference.particles import ParticleBelief, particle_belief
 
-__all__ = ["DEFAULT_SETTINGS", "InvalidAnswerError", "SessionManager", "query_kinds"]
-
-
-@dataclass
-class _Live:
-    """What a session holds in memory, kept in step with the store.
-
-    Attributes:
-        settings: The session's settings.
-        belief: The belief after the answers seen so far.
-        last_answered: Id of the last answered query seen (-1: none).
-        n_answers: Answers seen, skips included.
-        n_skipped: Skips among them.
-        n_queries: Queries seen, the pending one included.
-        pending: Id of the unanswered query, or None.
-        used: Pool indices of every query seen (not asked again).
-    """
-
-    settings: SessionSettings
-    belief: ParticleBelief
-    last_answered: int = -1
-    n_answers: int = 0
-    n_skipped: int = 0
-    n_queries: int = 0
-    pending: int | None = None
-    used: set = field(default_factory=set)
+__all__ = [
+    "DEFAULT_SETTINGS",
+    "UNDO",
+    "InvalidAnswerError",
+    "NothingToUndoError",
+    "SessionManager",
+    "query_kinds",
+]
 
 
 class SessionManager:
@@ -91,7 +79,7 @@ class SessionManager:
             self.defaults = checked.to_dict()
         except (ValueError, TypeError) as error:
             raise type(error)(f"defaults: {error}") from None
-        self._live: dict[str, _Live] = {}
+        self._live: dict[str, SessionProgress] = {}
         self._locks: dict[str, threading.Lock] = {}
         self._guard = threading.Lock()
 
@@ -140,7 +128,7 @@ class SessionManager:
                 query_id=query_id,
             ) from None  # fmt: skip
 
-    def _session(self, token: str) -> _Live:
+    def _session(self, token: str) -> SessionProgress:
         """The in-memory session, brought up to date with what the store holds.
 
         Reads only what is new since the last call, so an answer costs the same late in a
@@ -154,27 +142,35 @@ class SessionManager:
                 len(self._domain(settings).feature_names), n_particles=settings.particles,
                 moves=settings.moves, rng=np.random.default_rng([settings.seed, 0]),
             )  # fmt: skip
-            live = _Live(settings, belief)
+            live = SessionProgress(settings, belief)
         for query_id, record in self.store.queries(token, after=live.n_queries - 1):
             live.n_queries = query_id + 1
             if "pool_index" in record:
                 live.used.add(record["pool_index"])
         for query_id, record, answer in self.store.answers(token, after=live.last_answered):
-            item = self._read(token, query_id, self._feedback, live.settings, record, answer)
-            if item is None:
-                live.n_skipped += 1
+            if answer == UNDO:
+                if not live.can_undo:
+                    raise self.store.record_error(
+                        token, "an undo follows no answer", query_id=query_id
+                    )
+                live.undo(record)
             else:
-                generator = np.random.default_rng([live.settings.seed, query_id + 1, 1])
-                live.belief = self._read(token, query_id, live.belief.update, item, rng=generator)
+                item = self._read(token, query_id, self._feedback, live.settings, record, answer)
+                belief = live.belief
+                if item is not None:
+                    generator = np.random.default_rng([live.settings.seed, query_id + 1, 1])
+                    belief = self._read(token, query_id, belief.update, item, rng=generator)
+                live.answered(record, belief, skipped=item is None)
             live.last_answered = query_id
-            live.n_answers += 1
+        if live.redo is not None and live.n_queries > live.last_answered + 1:
+            live.redo = None  # the undone query was asked again already
         live.pending = self.store.next_query(token)
         self._live[token] = live
         return live
 
     # -- queries ----------------------------------------------------------------------------
 
-    def _ensure_query(self, token: str, live: _Live) -> int | None:
+    def _ensure_query(self, token: str, live: SessionProgress) -> int | None:
         """The pending query's id, adding the next one if none is pending (None when done).
 
         Another process on the same store (``rewardlearn ask`` beside ``serve``, say) may add
@@ -182,13 +178,17 @@ class SessionManager:
         session is read again and the next query chosen again from what the store holds. So
         None means the store holds an answer to every query the session asks.
         """
-        while live.pending is None and live.n_answers < live.settings.queries:
-            record = self._next_record(live.settings, live.belief, live.n_queries, live.used)
+        while live.pending is None and live.wants_more():
+            if live.redo is not None:
+                record = dict(live.redo)
+            else:
+                record = self._next_record(live.settings, live.belief, live.n_queries, live.used)
+            record["asked_at"] = time.time()  # for response times; no part of the belief
             added = self.store.add_query(token, record, expected_id=live.n_queries)
             if added is None:  # another process added the next query first
                 live = self._session(token)
                 continue
-            live.pending, live.n_queries = added, added + 1
+            live.pending, live.n_queries, live.redo = added, added + 1, None
             if "pool_index" in record:
                 live.used.add(record["pool_index"])
         return live.pending
@@ -235,6 +235,34 @@ class SessionManager:
             self._ensure_query(token, live)
             return self._state(token, live)
 
+    def undo(self, token: str, query_id) -> dict:
+        """Undo the answer (or skip) before the pending query ``query_id``; the new :meth:`state`.
+
+        Stored as ``{"undo": true}``, the pending query's answer, durably; the undone query is
+        asked again next and the belief is what it was before the undone answer.
+
+        Raises:
+            UnknownSessionError, UnknownQueryError: For a token or id that does not exist.
+            AlreadyAnsweredError, OutOfOrderAnswerError: If ``query_id`` is not pending.
+            NothingToUndoError: If no answer precedes it (the first query, or an undo).
+        """
+        with self._lock(token):
+            live = self._session(token)
+            self.store.query(token, query_id)  # unknown ids raise here
+            if live.pending is not None and query_id > live.pending:
+                raise OutOfOrderAnswerError(query_id, live.pending)
+            if live.pending != query_id:
+                raise AlreadyAnsweredError(f"query {query_id} of this session is already answered")
+            if not live.can_undo:
+                raise NothingToUndoError(
+                    f"query_id: no answer before query {query_id} can be undone (it is the "
+                    "first query, or comes right after an undo)"
+                )
+            self.store.answer(token, query_id, UNDO)  # durable; a concurrent answer raises
+            live = self._session(token)
+            self._ensure_query(token, live)
+            return self._state(token, live)
+
     def state(self, token: str) -> dict:
         """Everything a front end shows: progress, the estimate and the pending query."""
         with self._lock(token):
@@ -247,7 +275,7 @@ class SessionManager:
         with self._lock(token):
             return self._session(token).belief
 
-    def _state(self, token: str, live: _Live) -> dict:
+    def _state(self, token: str, live: SessionProgress) -> dict:
         settings = live.settings
         domain = self._domain(settings)
         belief = live.belief
@@ -259,9 +287,11 @@ class SessionManager:
             query["id"] = pending
         return {
             "env": settings.env, "query_kind": settings.query,
-            "acquisition": settings.acquisition, "answered": live.n_answers - skipped,
-            "skipped": skipped, "total": settings.queries,
-            "done": pending is None and live.n_answers >= settings.queries,
+            "acquisition": settings.acquisition, "answered": live.n_answered,
+            "skipped": skipped, "undone": live.n_undone, "total": settings.queries,
+            "skips_count": settings.skips_count,
+            "can_undo": pending is not None and live.can_undo,
+            "done": pending is None,
             "features": list(domain.feature_names),
             "estimate": {"mean": belief.mean().tolist(), "low": low.tolist(),
                          "high": high.tolist()},
@@ -284,13 +314,23 @@ class SessionManager:
         return item
 
     def feedback(self, token: str) -> list:
-        """The session's answers as feedback items (skips left out), in the order asked."""
+        """The session's answers as feedback items, in the order asked.
+
+        Skips, undone answers and the undos themselves are left out.
+        """
         settings = self._settings(token)
-        items = (
-            self._read(token, query_id, self._feedback, settings, record, answer)
-            for query_id, record, answer in self.store.answers(token)
-        )
-        return [item for item in items if item is not None]
+        items, last = [], None
+        for query_id, record, answer in self.store.answers(token):
+            if answer == UNDO:
+                if last == "item":
+                    items.pop()
+                last = "undo"
+                continue
+            item = self._read(token, query_id, self._feedback, settings, record, answer)
+            if item is not None:
+                items.append(item)
+            last = "skip" if item is None else "item"
+        return items
 
     def export(self, token: str) -> str:
         """The session's feedback as a :mod:`rewardlearn.feedback` dataset (JSON lines)."""
@@ -300,4 +340,6 @@ class SessionManager:
             "source": "rewardlearn session", "env": getattr(domain, "env_id", None) or
             settings.env, "query": settings.query, "features": list(domain.feature_names),
         }  # fmt: skip
+        if settings.participant is not None:
+            metadata["participant"] = settings.participant
         return feedback_to_text(self.feedback(token), metadata=metadata)

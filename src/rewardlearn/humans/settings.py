@@ -30,6 +30,8 @@ DEFAULT_SETTINGS = {
     "moves": 8,
     "scoring_samples": 200,
     "pool_seed": 0,
+    "skips_count": True,
+    "participant": None,
 }
 """Settings of a new session; ``seed`` (of the particles and of every random choice) is
 drawn per session unless given.
@@ -39,8 +41,14 @@ drawn per session unless given.
 person's rationality (None: the domain's default); ``tie``: Davidson's propensity for "about
 equal"; ``options``: K for choices and rankings; ``particles``: size of the belief;
 ``moves``: Metropolis-Hastings moves per answer; ``scoring_samples``: particles the
-acquisition function sees; ``pool_seed``: the seed of the domain's trajectories.
+acquisition function sees; ``pool_seed``: the seed of the domain's trajectories;
+``skips_count``: whether a skipped query counts towards ``queries`` (if not, a session asks
+until ``queries`` answers are given, at most twice as many queries in all, and no more than
+the pool holds); ``participant``: an identifier of the person (a study's participant id),
+kept with the session.
 """
+
+MAX_PARTICIPANT_LENGTH = 200
 
 _LOWEST = {"queries": 1, "particles": 10, "moves": 0, "options": 2, "scoring_samples": 10,
            "pool_seed": 0}  # fmt: skip
@@ -82,6 +90,8 @@ class SessionSettings:
     moves: int
     scoring_samples: int
     pool_seed: int
+    skips_count: bool = True
+    participant: str | None = None
     seed: int | None = None
 
     @classmethod
@@ -124,6 +134,18 @@ class SessionSettings:
             )
         if merged["options"] > len(domain.features):
             raise ValueError(f"options: the pool has only {len(domain.features)} trajectories")
+        if not isinstance(merged["skips_count"], bool):
+            raise TypeError(f"skips_count: expected true or false, got {merged['skips_count']!r}")
+        participant = merged["participant"]
+        if participant is not None and not (
+            isinstance(participant, str)
+            and 0 < len(participant) <= MAX_PARTICIPANT_LENGTH
+            and participant.isprintable()
+        ):
+            raise ValueError(
+                f"participant: expected None or printable text of 1 to {MAX_PARTICIPANT_LENGTH} "
+                f"characters, got {participant!r}"
+            )
         if merged["beta"] is None:
             merged["beta"] = domain.default_beta
         for name in ("beta", "tie"):

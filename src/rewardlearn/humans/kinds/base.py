@@ -84,6 +84,10 @@ class QueryKind(ABC):
         """Refuse settings this kind cannot serve (ValueError naming the setting)."""
         return None  # every setting serves a kind that does not say otherwise
 
+    def capacity(self, settings) -> int | None:
+        """How many distinct queries a session can ask (None: no limit, e.g. planned ones)."""
+        return None
+
     def acquisition_refusal(self, domain, acquisition: str, options: int) -> str | None:
         """Why ``acquisition`` cannot choose this kind's queries in ``domain``, or None.
 

@@ -34,11 +34,15 @@ class PoolKind(QueryKind):
         """The feedback object of ``(m, K, d)`` options and their answers (None: unasked)."""
         return self.feedback_type(features, chosen, beta=beta)
 
-    def check_settings(self, settings, domain) -> None:
-        """Refuse a session asking more queries than the pool holds."""
+    def capacity(self, settings) -> int:
+        """The number of queries in the session's pool (each is asked at most once)."""
         from rewardlearn.humans.pools import members
 
-        pool_size = len(members(settings.env, settings.pool_seed, self.name, settings.options))
+        return len(members(settings.env, settings.pool_seed, self.name, settings.options))
+
+    def check_settings(self, settings, domain) -> None:
+        """Refuse a session asking more queries than the pool holds."""
+        pool_size = self.capacity(settings)
         if settings.queries > pool_size:
             raise ValueError(
                 f"queries: the pool of {self.name} queries holds {pool_size}, "
