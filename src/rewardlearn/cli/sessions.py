@@ -3,26 +3,41 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
+import errno
+import socket
+from collections.abc import Iterator
 from pathlib import Path
 
-from rewardlearn.cli.common import DEFAULT_DB
+from rewardlearn.cli.common import DEFAULT_DB, UsageError, existing_file, flag_message
+from rewardlearn.cli.envnames import env_help, resolve_env
 
-__all__ = ["ask", "export", "serve", "session_arguments", "session_settings"]
+__all__ = ["ask", "checked_settings", "export", "serve", "session_arguments", "session_settings"]
+
+LOOPBACK = ("127.0.0.1", "localhost", "::1")
 
 
-def session_arguments(parser: argparse.ArgumentParser) -> None:
+def session_arguments(parser: argparse.ArgumentParser, command: str) -> None:
     """The options of a new session (``serve`` and ``ask``)."""
     from rewardlearn.active import ACQUISITIONS
-    from rewardlearn.humans.domains import DOMAINS
     from rewardlearn.humans.kinds import kind_names
 
+    parser.add_argument("--env", default="driver", metavar="NAME", help=env_help(command))
     parser.add_argument(
-        "--env", default="driver", help=f"query domain: {', '.join(DOMAINS)} or a registered grid"
-    )
-    parser.add_argument("--query", default="comparison", choices=kind_names())
-    parser.add_argument("--acquisition", default="mutual_information", choices=sorted(ACQUISITIONS))
+        "--query", default="comparison", choices=kind_names(), metavar="KIND",
+        help="kind of question; critique, estop and demonstration need a grid --env",
+    )  # fmt: skip
+    parser.add_argument(
+        "--acquisition", default="mutual_information", choices=sorted(ACQUISITIONS), metavar="NAME",
+        help="how the next question is chosen",
+    )  # fmt: skip
     parser.add_argument("--queries", type=int, default=20, help="questions per session")
-    parser.add_argument("--beta", type=float, default=None, help="rationality of the person")
+    parser.add_argument(
+        "--beta",
+        type=float,
+        default=None,
+        help="rationality of the person (default: the domain's own)",
+    )
     parser.add_argument("--db", type=Path, default=Path(DEFAULT_DB), help="the session store")
 
 
@@ -35,31 +50,131 @@ def session_settings(arguments: argparse.Namespace) -> dict:
     return settings
 
 
+def checked_settings(arguments: argparse.Namespace, command: str) -> dict:
+    """The session settings, checked before any file is made; errors name the flag."""
+    from rewardlearn.humans.settings import SessionSettings
+
+    resolve_env(arguments.env, command)
+    settings = session_settings(arguments)
+    try:
+        SessionSettings.from_dict(dict(settings), draw_seed=False)
+    except (ValueError, TypeError) as error:
+        raise UsageError(flag_message(error)) from None
+    return settings
+
+
+@contextlib.contextmanager
+def new_store_removed_on_failure(path: Path) -> Iterator[None]:
+    """Delete the store at ``path`` if this block made it, failed, and left it empty."""
+    made = not path.exists()
+    try:
+        yield
+    except BaseException:
+        if made and path.exists() and _holds_no_sessions(path):
+            for name in (path, *(path.with_name(path.name + end) for end in
+                                 ("-wal", "-shm", "-journal"))):  # fmt: skip
+                name.unlink(missing_ok=True)
+        raise
+
+
+def _holds_no_sessions(path: Path) -> bool:
+    from rewardlearn.humans import SessionStore
+
+    try:
+        store = SessionStore(path, read_only=True)
+    except (ValueError, OSError):
+        return False  # not ours to judge: leave it
+    try:
+        return not store.sessions()
+    finally:
+        store.close()
+
+
+def listening_port(host: str, port: int) -> int:
+    """``port`` if ``host`` can listen on it (a free one for 0), else a one-line error."""
+    if not 0 <= port <= 65535:
+        raise UsageError(f"--port: expected 0 to 65535, got {port}")
+    family = socket.AF_INET6 if ":" in host else socket.AF_INET
+    with socket.socket(family, socket.SOCK_STREAM) as probe:
+        probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)  # as uvicorn does
+        try:
+            probe.bind((host, port))
+        except socket.gaierror:
+            raise UsageError(f"--host: unknown address {host!r}") from None
+        except OSError as error:
+            if error.errno == errno.EADDRINUSE:
+                raise UsageError(
+                    f"--port: {host}:{port} is already in use; choose another with --port "
+                    "(--port 0 picks a free one)"
+                ) from None
+            raise UsageError(f"--host: cannot listen on {host}:{port} ({error.strerror})") from None
+        return probe.getsockname()[1]
+
+
+def _load_study(path: Path):
+    existing_file(path, "--study")
+    try:
+        from rewardlearn.humans.study import load_study
+    except ImportError:
+        raise UsageError("--study: this version of rewardlearn cannot read study files") from None
+    try:
+        return load_study(path)
+    except (ValueError, TypeError) as error:
+        message = flag_message(error)
+        raise UsageError(
+            message if message.startswith("--study") else f"--study: {message}"
+        ) from None
+
+
 def serve(arguments: argparse.Namespace) -> int:
     """``rewardlearn serve``: the web page where people answer queries."""
+    import inspect
+
     from rewardlearn.humans import SessionManager
     from rewardlearn.web import serve as serve_page
 
-    settings = session_settings(arguments)
-    SessionManager(arguments.db, settings)  # bad settings fail here, before listening
-    where = f"http://{arguments.host}:{arguments.port}/"
-    if arguments.host not in ("127.0.0.1", "localhost", "::1"):
-        print(f"warning: listening on {arguments.host}, reachable from other machines")
-    print(f"rewardlearn serve: {where} (sessions in {arguments.db}); Ctrl-C stops", flush=True)
-    serve_page(arguments.db, settings, host=arguments.host, port=arguments.port)
+    settings = checked_settings(arguments, "serve")
+    study = _load_study(arguments.study) if arguments.study is not None else None
+    if study is not None and "study" not in inspect.signature(serve_page).parameters:
+        raise UsageError("--study: this version of the web app does not run studies")
+    port = listening_port(arguments.host, arguments.port)
+    host = f"[{arguments.host}]" if ":" in arguments.host else arguments.host
+    where = f"http://{host}:{port}/"
+    with new_store_removed_on_failure(arguments.db):
+        SessionManager(arguments.db, settings).store.close()
+        if arguments.host not in LOOPBACK:
+            print(f"warning: listening on {arguments.host}, reachable from other machines")
+        print(f"rewardlearn serve: {where} (sessions in {arguments.db}); Ctrl-C stops", flush=True)
+        extra = {}
+        if study is not None:
+            print(f"experimenter page: {where}experimenter?key={study.experimenter_key}",
+                  flush=True)  # fmt: skip
+            extra["study"] = study
+        serve_page(arguments.db, settings, host=arguments.host, port=port, **extra)
     return 0
 
 
 def ask(arguments: argparse.Namespace) -> int:
     """``rewardlearn ask``: answer a session's queries in the terminal."""
+    settings = checked_settings(arguments, "ask")
+    if arguments.session is not None and not arguments.db.exists():
+        raise UsageError(f"--db: no session store at {arguments.db} to resume --session from")
+    with new_store_removed_on_failure(arguments.db):
+        return _ask(arguments, settings)
+
+
+def _ask(arguments: argparse.Namespace, settings: dict) -> int:
     from rewardlearn.humans import SessionManager
     from rewardlearn.humans.interactive import InvalidAnswerError
     from rewardlearn.humans.store import AlreadyAnsweredError
     from rewardlearn.humans.terminal import parse, render, render_estimate
 
-    manager = SessionManager(arguments.db, session_settings(arguments))
+    manager = SessionManager(arguments.db, settings)
     if arguments.session is not None:
-        manager.store.settings(arguments.session)  # an unknown token stops here
+        try:
+            manager.store.settings(arguments.session)
+        except KeyError:
+            raise UsageError(f"--session: {arguments.db} has no session with this token") from None
     token = arguments.session or manager.create()
     resume = f"rewardlearn ask --db {arguments.db} --session {token}"
     print(f"session {token}\n(resume later with: {resume})\n")

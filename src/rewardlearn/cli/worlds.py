@@ -11,9 +11,18 @@ from typing import NamedTuple
 import numpy as np
 
 import rewardlearn as rl
-from rewardlearn.cli.common import print_table, progress_bar, require_cli_extra
+from rewardlearn.cli.common import (
+    UsageError,
+    existing_file,
+    flag_message,
+    print_table,
+    progress_bar,
+    require_cli_extra,
+)
+from rewardlearn.cli.envnames import env_help, env_names, resolve_env
+from rewardlearn.cli.figures import comparison_figure, policy_figure, values_figure
 
-__all__ = ["ALGORITHMS", "demo", "irl", "list_envs", "world_arguments"]
+__all__ = ["ALGORITHMS", "World", "demo", "irl", "list_envs", "make_world", "world_arguments"]
 
 ALGORITHMS = {
     "maxent": "MaxEnt IRL",
@@ -23,39 +32,79 @@ ALGORITHMS = {
     "lp": "LP IRL",
     "deep-maxent": "deep MaxEnt IRL",
 }
+DEFAULT_ENV = "FeatureGrid-8x8-v0"
+BIRL_SETTINGS = {"n_samples": 1000, "burn_in": 300, "n_chains": 4, "thin": 1}
 
 
-def world_arguments(parser: argparse.ArgumentParser) -> None:
+def demos_value(text: str) -> int | Path:
+    """``--demos``: a count of demonstrations to roll out, or a demonstrations file."""
+    try:
+        return int(text)
+    except ValueError:
+        return Path(text)
+
+
+def world_arguments(parser: argparse.ArgumentParser, command: str) -> None:
     """The options of a planted-reward world (``demo`` and ``irl``)."""
-    parser.add_argument("--env", default="FeatureGrid-8x8-v0", help="registered environment name")
-    parser.add_argument("--seed", type=int, default=0, help="seed for the world and the rollouts")
-    parser.add_argument("--demos", type=int, default=20, help="number of demonstrations")
-    parser.add_argument("--horizon", type=int, default=30, help="steps per demonstration")
+    parser.add_argument("--env", default=None, metavar="NAME", help=env_help(command, DEFAULT_ENV))
+    parser.add_argument("--seed", type=int, default=None,
+                        help="seed for the world and the rollouts (default: 0, or the seed "
+                             "a --demos file was made with)")  # fmt: skip
+    if command == "irl":
+        parser.add_argument("--demos", type=demos_value, default=20, metavar="N|FILE",
+                            help="number of demonstrations to roll out, or a demonstrations "
+                                 "file (the demos.json `rewardlearn demo` writes, or any "
+                                 "file of rl.data.save_trajectories)")  # fmt: skip
+    else:
+        parser.add_argument("--demos", type=int, default=20, help="demonstrations to roll out")
+    parser.add_argument(
+        "--horizon",
+        type=int,
+        default=30,
+        help="steps per demonstration (worlds without their own horizon)",
+    )
     parser.add_argument("--beta", type=float, default=10.0, help="expert rationality (on Q*)")
 
 
 def list_envs() -> int:
-    """``rewardlearn envs``: the registered environments."""
-    specs = rl.envs.registered()
+    """``rewardlearn envs``: every name ``--env`` takes, and what each command does with it."""
+    from rewardlearn.humans.domains import CHOICE_KINDS, make_domain
+
+    kinds = {"grid": make_domain("gridworld").query_kinds,
+             "driver": make_domain("driver").query_kinds,
+             "mountain_car": CHOICE_KINDS}  # fmt: skip
+    rows = [
+        (entry.name, entry.description, ", ".join(entry.commands),
+         ", ".join(kinds[entry.domain]) if entry.domain else "-")
+        for entry in env_names().values()
+    ]  # fmt: skip
     try:
         from rich.console import Console
         from rich.table import Table
     except ImportError:
-        for item in specs:
-            print(f"{item.id:32s} {item.description}")
+        for row in rows:
+            print("  ".join(row))
         return 0
-    table = Table(title="Registered environments")
-    table.add_column("name", style="bold")
+    table = Table(title="Environments (--env NAME)")
+    table.add_column("name", style="bold", no_wrap=True)
     table.add_column("description")
-    for item in specs:
-        table.add_row(item.id, item.description)
+    table.add_column("commands")
+    table.add_column("--query kinds (serve, ask)")
+    for row in rows:
+        table.add_row(*row)
     Console().print(table)
+    print(
+        "demo, irl and evaluate need a planted reward; learn needs --env only for "
+        "demonstrations, critiques and E-stops; gridworld is FeatureGrid-5x5-v0"
+    )
     return 0
 
 
 class World(NamedTuple):
     """A registered world with its planted reward, the expert and its demonstrations."""
 
+    env: str
+    seed: int
     mdp: rl.envs.TabularMDP
     true_reward: np.ndarray
     optimal: rl.planning.PlanningResult
@@ -63,29 +112,72 @@ class World(NamedTuple):
     demos: list
 
 
-def make_world(arguments: argparse.Namespace) -> World:
-    if arguments.demos < 1 or arguments.horizon < 1:
-        raise ValueError("--demos and --horizon must be positive")
-    spec = rl.envs.spec(arguments.env)
-    mdp = spec.make(**({"rng": arguments.seed} if "rng" in spec.kwargs else {}))
-    if mdp.true_weights is None:
-        raise ValueError(f"--env: {arguments.env} has no planted reward to demonstrate")
+def build_mdp(env: str, seed: int) -> rl.envs.TabularMDP:
+    """The registered world ``env`` drawn with ``seed`` (worlds with random content)."""
+    spec = rl.envs.spec(env)
+    return spec.make(**({"rng": seed} if "rng" in spec.kwargs else {}))
+
+
+def make_world(arguments: argparse.Namespace, command: str = "demo", progress=None) -> World:
+    """The world the options name: rolled-out demonstrations, or those of a ``--demos`` file."""
+    demos_file = arguments.demos if isinstance(arguments.demos, Path) else None
+    metadata = {}
+    if demos_file is not None:
+        existing_file(demos_file, "--demos")
+        metadata = trajectory_metadata(demos_file)
+    elif arguments.demos < 1:
+        raise UsageError(f"--demos: expected a positive number, got {arguments.demos}")
+    if arguments.horizon < 1:
+        raise UsageError(f"--horizon: expected a positive number, got {arguments.horizon}")
+    env = arguments.env or metadata.get("env") or DEFAULT_ENV
+    entry = resolve_env(str(env), command)
+    seed = arguments.seed
+    if seed is None:
+        seed = metadata.get("seed", 0) if isinstance(metadata.get("seed"), int) else 0
+    mdp = build_mdp(entry.registry_id, seed)
     true_reward = mdp.reward(mdp.true_weights)
     optimal = rl.planning.value_iteration(mdp, true_reward)
     expert = rl.planning.softmax_policy(optimal.Q, arguments.beta)
-    demos = rl.data.rollouts(
-        mdp, expert, arguments.demos, mdp.horizon or arguments.horizon,
-        rng=arguments.seed + 1, reward=true_reward,
-    )  # fmt: skip
-    return World(mdp, true_reward, optimal, expert, demos)
+    if demos_file is not None:
+        try:
+            demos = rl.data.load_trajectories(demos_file, mdp=mdp)
+        except ValueError as error:
+            raise UsageError(f"--demos: {flag_message(error)} (in {entry.name})") from None
+        if not demos:
+            raise UsageError(f"--demos: {demos_file} holds no demonstrations")
+    else:
+        demos = rl.data.rollouts(
+            mdp, expert, arguments.demos, mdp.horizon or arguments.horizon,
+            rng=seed + 1, reward=true_reward,
+        )  # fmt: skip
+    return World(entry.registry_id, seed, mdp, true_reward, optimal, expert, demos)
 
 
-def learners(seed: int) -> dict[str, Callable[[], object]]:
+def trajectory_metadata(path: Path) -> dict:
+    """The metadata of a demonstrations file ({} where it has none or is not one)."""
+    import json
+
+    try:
+        document = json.loads(path.read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError, RecursionError):
+        return {}  # load_trajectories names the fault
+    metadata = document.get("metadata") if isinstance(document, dict) else None
+    return metadata if isinstance(metadata, dict) else {}
+
+
+def learners(seed: int, advance=None) -> dict[str, Callable[[], object]]:
+    """A constructor per method; Bayesian IRL calls ``advance()`` after every step."""
     from rewardlearn import algorithms
+    from rewardlearn.cli.progress import birl_with_progress
+
+    def birl():
+        if advance is None:
+            return algorithms.BayesianIRL(**BIRL_SETTINGS, random_state=seed)
+        return birl_with_progress(advance, **BIRL_SETTINGS, random_state=seed)
 
     return {
         "maxent": algorithms.MaxEntIRL,
-        "birl": lambda: algorithms.BayesianIRL(n_samples=1000, burn_in=300, random_state=seed),
+        "birl": birl,
         "mmp": algorithms.MaxMarginPlanning,
         "apprenticeship": lambda: algorithms.Apprenticeship(random_state=seed),
         "lp": algorithms.LPIRL,
@@ -93,24 +185,39 @@ def learners(seed: int) -> dict[str, Callable[[], object]]:
     }
 
 
-def learn(world: World, algo: str, seed: int) -> tuple[object, list[tuple[str, str]]]:
+def fit_steps(algo: str) -> int | None:
+    """Steps a fit reports to its progress bar (None: one step, the whole fit)."""
+    from rewardlearn.cli.progress import birl_steps
+
+    return birl_steps(**BIRL_SETTINGS) if algo == "birl" else None
+
+
+def learn(world: World, algo: str, seed: int, progress=None):
     """Fit one method and the table rows that judge its reward against the truth."""
+    task = None
+    if progress is not None:
+        task = progress.add_task(f"  fit {ALGORITHMS[algo]}", total=fit_steps(algo) or 1)
+    advance = None if task is None else (lambda: progress.advance(task))
     start = time.perf_counter()
-    learner = learners(seed)[algo]().fit(world.mdp, world.demos)
+    learner = learners(seed, advance if fit_steps(algo) else None)[algo]().fit(
+        world.mdp, world.demos
+    )
     seconds = time.perf_counter() - start
-    name = ALGORITHMS[algo]
-    rows = [
-        (
-            f"{name} nEVD",
-            f"{rl.metrics.nevd(world.mdp, learner.policy_, world.true_reward):.4f}",
-        )
-    ]
+    if task is not None:
+        progress.update(task, completed=fit_steps(algo) or 1, visible=False)
     weights = getattr(learner, "weights_", None)
-    if weights is not None and weights.shape == world.mdp.true_weights.shape:
+    rows = judge(world, ALGORITHMS[algo], learner.policy_, weights)
+    rows.append((f"{ALGORITHMS[algo]} fit time", f"{seconds:.2f} s"))
+    return learner, rows
+
+
+def judge(world: World, name: str, policy, weights) -> list[tuple[str, str]]:
+    """Rows that judge a learned policy (and weights) against the planted reward."""
+    rows = [(f"{name} nEVD", f"{rl.metrics.nevd(world.mdp, policy, world.true_reward):.4f}")]
+    if weights is not None and np.shape(weights) == world.mdp.true_weights.shape:
         alignment = rl.metrics.alignment(weights, world.mdp.true_weights)
         rows.append((f"{name} alignment", f"{alignment:.3f}"))
-    rows.append((f"{name} fit time", f"{seconds:.2f} s"))
-    return learner, rows
+    return rows
 
 
 def demo(arguments: argparse.Namespace) -> int:
@@ -119,28 +226,28 @@ def demo(arguments: argparse.Namespace) -> int:
     from rich.console import Console
 
     console = Console()
-    with progress_bar(console) as progress:
+    with progress_bar() as progress:
         task = progress.add_task("plan the expert and roll out demonstrations", total=4)
-        world = make_world(arguments)
+        world = make_world(arguments, "demo")
         progress.update(task, advance=1, description="evaluate the expert")
         rows = demo_rows(world, arguments)
         learned = {}
         methods = ["maxent"] if world.mdp.horizon else ["maxent", "birl"]
         progress.update(task, advance=1, description="learn the reward back")
         for algo in methods:
-            learned[algo], more = learn(world, algo, arguments.seed)
+            learned[algo], more = learn(world, algo, world.seed, progress)
             rows += more
         progress.update(task, advance=1, description="plot")
         written = demo_plots(world, learned, arguments.out)
         arguments.out.mkdir(parents=True, exist_ok=True)
         demo_file = arguments.out / "demos.json"
         rl.data.save_trajectories(
-            demo_file, world.demos, metadata={"env": arguments.env, "seed": arguments.seed}
+            demo_file, world.demos, metadata={"env": world.env, "seed": world.seed}
         )
         written.append(demo_file)
         progress.update(task, advance=1)
 
-    print_table(console, f"rewardlearn demo: {world.mdp.name} (seed {arguments.seed})", rows)
+    print_table(console, f"rewardlearn demo: {world.mdp.name} (seed {world.seed})", rows)
     if world.mdp.grid_shape is None:
         console.print("no plots: this environment is not a grid world")
     console.print("wrote " + ", ".join(str(path) for path in written))
@@ -153,18 +260,26 @@ def irl(arguments: argparse.Namespace) -> int:
     from rich.console import Console
 
     from rewardlearn import plotting
+    from rewardlearn.cli.rewards import save_reward
 
     console = Console()
-    with progress_bar(console) as progress:
-        task = progress.add_task("plan the expert and roll out demonstrations", total=2)
-        world = make_world(arguments)
+    if arguments.save_reward is not None and arguments.save_reward.suffix != ".npz":
+        raise UsageError(f"--save-reward: expected a .npz file, got {arguments.save_reward}")
+    with progress_bar() as progress:
+        where = "read the demonstrations" if isinstance(arguments.demos, Path) else "roll out"
+        task = progress.add_task(f"plan the expert and {where}", total=2)
+        world = make_world(arguments, "irl")
         progress.update(task, advance=1, description=f"learn with {ALGORITHMS[arguments.algo]}")
-        learner, rows = learn(world, arguments.algo, arguments.seed)
+        learner, rows = learn(world, arguments.algo, world.seed, progress)
         progress.update(task, advance=1)
-    title = f"rewardlearn irl --algo {arguments.algo}: {world.mdp.name} (seed {arguments.seed})"
-    print_table(console, title, [("demonstrations", str(len(world.demos))), *rows])
+    title = f"rewardlearn irl --algo {arguments.algo}: {world.mdp.name} (seed {world.seed})"
+    source = f" from {arguments.demos}" if isinstance(arguments.demos, Path) else ""
+    print_table(console, title, [(f"demonstrations{source}", str(len(world.demos))), *rows])
+    if arguments.save_reward is not None:
+        saved = save_reward(arguments.save_reward, learner, world, arguments.algo)
+        console.print(f"wrote {saved} (rewardlearn evaluate --reward {saved} judges it again)")
     if world.mdp.grid_shape is not None:
-        figure = plotting.plot_reward_comparison(
+        figure = comparison_figure(
             world.mdp,
             {"true reward": world.true_reward, ALGORITHMS[arguments.algo]: learner.reward_},
         )
@@ -176,7 +291,7 @@ def irl(arguments: argparse.Namespace) -> int:
 
 def demo_rows(world: World, arguments: argparse.Namespace) -> list[tuple[str, str]]:
     """The demo table: the world, the expert and what its demonstrations show."""
-    mdp, true_reward, optimal, expert, demos = world
+    _, _, mdp, true_reward, optimal, expert, demos = world
     uniform = np.full((mdp.n_states, mdp.n_actions), 1.0 / mdp.n_actions)
     horizon = mdp.horizon
     best = float(optimal.V[0] @ mdp.initial) if horizon else float(optimal.V @ mdp.initial)
@@ -208,6 +323,7 @@ def demo_rows(world: World, arguments: argparse.Namespace) -> list[tuple[str, st
 
 
 def demo_plots(world: World, learned: dict, out: Path) -> list[Path]:
+    """The demo's pictures: reward, value, policy and the rewards learned back."""
     mdp = world.mdp
     if mdp.grid_shape is None:
         return []
@@ -219,13 +335,11 @@ def demo_plots(world: World, learned: dict, out: Path) -> list[Path]:
     policy = world.optimal.policy[0] if mdp.horizon else world.optimal.policy
     comparison = {"true reward": reward}
     comparison.update({ALGORITHMS[algo]: learner.reward_ for algo, learner in learned.items()})
-    return [
-        plotting.save_figure(plotting.plot_values(mdp, reward, title="true reward"),
-                             out / "reward.png"),
-        plotting.save_figure(plotting.plot_values(mdp, V, title="optimal value"),
-                             out / "value.png"),
-        plotting.save_figure(plotting.plot_policy(mdp, policy, values=V, title="optimal policy"),
-                             out / "policy.png"),
-        plotting.save_figure(plotting.plot_reward_comparison(mdp, comparison),
-                             out / "learned-rewards.png"),
-    ]  # fmt: skip
+    figures = {
+        "reward.png": values_figure(mdp, reward, title="true reward", label="reward R(s)"),
+        "value.png": values_figure(mdp, V, title="optimal value", label="optimal value V*(s)"),
+        "policy.png": policy_figure(mdp, policy, values=V, title="optimal policy",
+                                    value_label="optimal value V*(s)"),
+        "learned-rewards.png": comparison_figure(mdp, comparison),
+    }  # fmt: skip
+    return [plotting.save_figure(figure, out / name) for name, figure in figures.items()]
