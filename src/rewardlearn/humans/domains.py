@@ -20,6 +20,7 @@ from __future__ import annotations
 import base64
 import functools
 import io
+import itertools
 
 import numpy as np
 
@@ -77,6 +78,16 @@ DOMAINS = ("driver", "gridworld", "mountain_car")
 
 _PALETTE = ("#e9c46a", "#2a9d8f", "#e76f51", "#8ab17d", "#6d597a", "#f4a261", "#457b9d",
             "#b5838d")  # fmt: skip
+_COLOUR_NAMES = ("yellow", "teal", "coral", "green", "purple", "orange", "blue", "pink")
+_DRIVER_TASK = (
+    "The orange robot car drives up the road; the blue car keeps straight on in the right "
+    "lane. Choose the driving you would rather have."
+)
+_GRID_TASK = (
+    "The robot walks from the cell marked S across coloured cells. There is no right "
+    "answer: go by what you would want it to do."
+)
+_LANE_WIDTH = 0.17
 
 
 class DriverDomain(_Offers):
@@ -106,6 +117,10 @@ class DriverDomain(_Offers):
             "road_half_width": 0.255,
             "other_car": np.round(other_car_states(), 4).tolist(),
             "dt": 0.1,
+            "task": _DRIVER_TASK,
+            "robot_colour": "#f08c1e",
+            "other_colour": "#2858dc",
+            "car_size": [0.06, 0.12],
         }
 
     def display(self, index: int) -> dict:
@@ -113,9 +128,35 @@ class DriverDomain(_Offers):
         return self._display[index]
 
     def text(self, index: int) -> str:
-        """A one-line description for the terminal."""
-        x, y, _, v = self.states[index, -1]
-        return f"ends at x={x:+.2f}, y={y:+.2f}, speed {v:.2f}"
+        """Where the robot car ends and how fast it goes, in words."""
+        return driver_text(self.states[index], other_car_states())
+
+
+def driver_text(states: np.ndarray, other: np.ndarray) -> str:
+    """A Driver trajectory ``(T, 4)`` in words: where it ends, its speed, near misses."""
+    x, y, _, v = states[-1]
+    lanes = abs(x) / _LANE_WIDTH
+    side = "left" if x < 0 else "right"
+    if abs(x) <= 0.255:  # on the road: name the lane it is in
+        lane = ("left", "middle", "right")[int(np.argmin(np.abs(LANES - x)))]
+        where = f"ends in the {lane} lane"
+    else:
+        where = f"ends off the road, {lanes:.1f} lanes to the {side}"
+    if y < states[0, 1]:
+        where += ", behind where it started"
+    if v < -0.05:
+        speed = "reversing"
+    elif v < 0.15:
+        speed = "almost stopped"
+    elif v < 0.5:
+        speed = "going slowly"
+    elif v < 0.8:
+        speed = "at a steady speed"
+    else:
+        speed = "going fast"
+    gap = np.min(np.hypot(states[:, 0] - other[:, 0], states[:, 1] - other[:, 1]))
+    close = "; comes very close to the blue car" if gap < 0.15 else ""
+    return f"{where}, {speed}{close}"
 
 
 class GridDomain(_Offers):
@@ -149,6 +190,9 @@ class GridDomain(_Offers):
         self.mdp = mdp
         self.horizon = check_positive_int(horizon, "horizon")
         self.feature_names = tuple(f"colour {k}" for k in range(mdp.n_features))
+        self.colour_names = tuple(
+            _COLOUR_NAMES[k % len(_COLOUR_NAMES)] for k in range(mdp.n_features)
+        )
         rng = as_rng(seed)
         weights = rng.normal(size=(check_positive_int(n_trajectories, "n_trajectories"),
                                    mdp.n_features))  # fmt: skip
@@ -192,6 +236,9 @@ class GridDomain(_Offers):
             "kind": "grid", "rows": rows, "cols": cols, "colours": colours,
             "palette": [_PALETTE[k % len(_PALETTE)] for k in range(self.mdp.n_features)],
             "actions": list(ACTION_NAMES),
+            "colour_names": list(self.colour_names), "feature_labels": list(self.colour_names),
+            "feature_colours": [_PALETTE[k % len(_PALETTE)] for k in range(self.mdp.n_features)],
+            "task": _GRID_TASK,
         }  # fmt: skip
 
     def display(self, index: int) -> dict:
@@ -199,8 +246,30 @@ class GridDomain(_Offers):
         return {"cells": self.trajectories[index].states.tolist()}
 
     def text(self, index: int) -> str:
-        """The path as cells."""
-        return path_text(self.mdp, self.trajectories[index].states)
+        """The path in words: its start (marked S on the page), its moves, its colours."""
+        return path_words(self.mdp, self.trajectories[index].states, self.colour_names)
+
+
+_MOVES = {-1: "left", 1: "right", 0: "wait"}
+
+
+def path_words(mdp: TabularMDP, cells, colour_names) -> str:
+    """A path as its start cell, its moves and the colours it steps on, in words."""
+    cols = mdp.grid_shape[1]
+    cells = np.asarray(cells).tolist()
+    moves = []
+    for a, b in itertools.pairwise(cells):
+        step = b - a
+        moves.append(
+            "down" if step == cols else "up" if step == -cols else _MOVES.get(step, "jump")
+        )
+    colours = np.argmax(mdp.features[cells[1:]], axis=1) if len(cells) > 1 else []
+    counts = {k: int(np.sum(colours == k)) for k in dict.fromkeys(np.asarray(colours).tolist())}
+    visited = ", ".join(
+        f"{n} step{'s' if n > 1 else ''} on {colour_names[k]}" for k, n in counts.items()
+    )
+    start = f"starts at S (row {cells[0] // cols + 1}, column {cells[0] % cols + 1})"
+    return f"{start}; moves {' '.join(moves) or 'nowhere'}" + (f"; {visited}" if visited else "")
 
 
 def path_text(mdp: TabularMDP, cells) -> str:
@@ -276,7 +345,10 @@ class MountainCarDomain(_Offers):
 
     def describe(self) -> dict:
         """Frames carry everything; nothing else to draw."""
-        return {"kind": "frames", "fps": 10}
+        return {
+            "kind": "frames", "fps": 10,
+            "task": "The car tries to climb the hill on the right. Choose the run you prefer.",
+        }  # fmt: skip
 
     def display(self, index: int) -> dict:
         """PNG data URLs of the frames of trajectory ``index``."""

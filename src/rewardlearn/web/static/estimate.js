@@ -28,7 +28,7 @@ export function drawEstimate(state, domain) {
   const clamp = (value) => Math.max(-1, Math.min(1, value));
   const toX = (value) => LEFT + (clamp(value) + 1) / 2 * SPAN;
   const bottom = TOP + features.length * ROW;
-  const height = bottom + 40;
+  const height = bottom + 54;
   svg.setAttribute("viewBox", `0 0 ${WIDTH} ${height}`);
   svg.setAttribute("width", WIDTH);
   svg.setAttribute("height", height);
@@ -47,14 +47,14 @@ export function drawEstimate(state, domain) {
     // an invisible band, so that hovering anywhere on the row shows its title
     row.appendChild(svgElement("rect", {x: 0, y: y - ROW / 2, width: WIDTH, height: ROW,
       fill: "transparent"}));
-    let textEnd = LEFT - 8;
-    if (colours && colours[i]) {
+    const swatched = Boolean(colours && colours[i]);
+    if (swatched) {
       row.appendChild(svgElement("rect", {x: 2, y: y - 8, width: 16, height: 16, rx: 3,
         fill: colours[i], stroke: "#1d2a30", "stroke-width": 1, class: "swatch",
         "data-colour": colours[i]}));
     }
-    const text = svgElement("text", {x: textEnd, y: y + 4, "text-anchor": "end",
-      class: "feature-name"});
+    const text = svgElement("text", {x: swatched ? 24 : LEFT - 8, y: y + 4,
+      "text-anchor": swatched ? "start" : "end", class: "feature-name"});
     text.textContent = name;
     row.appendChild(text);
     row.appendChild(svgElement("line", {x1: toX(low), x2: toX(high), y1: y, y2: y,
@@ -75,9 +75,12 @@ export function drawEstimate(state, domain) {
     node.textContent = words;
     svg.appendChild(node);
   };
-  axis(toX(-1) - 4, "start", "← want less");
-  axis(toX(0), "middle", "weight");
-  axis(toX(1) + 4, "end", "want more →");
+  axis(toX(-1) - 6, "start", "← want less");
+  axis(toX(1) + 6, "end", "want more →");
+  const title = svgElement("text", {x: toX(0), y: bottom + 48, "text-anchor": "middle",
+    class: "axis-title"});
+  title.textContent = "weight (0: does not matter)";
+  svg.appendChild(title);
   svg.setAttribute("aria-label",
     `What the robot thinks you want. ${summary.join(". ")}.`);
 }

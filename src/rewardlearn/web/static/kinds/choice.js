@@ -1,8 +1,10 @@
 // Choices: the best of K options, by click, number key or highlight.
-import {LETTERS, button, highlightable, showOptions, skipButton} from "../draw.js";
+import {LETTERS, button, highlightable, showOptions, skipButton, touchScreen} from "../draw.js";
 
 export const prompt = "Which one is best?";
-export const hint = "Click it, press its number, or ← / → then space; r replays; s skips.";
+export const hint = () => (touchScreen()
+  ? "Tap the best one (or its button); Replay shows them again."
+  : "Click it, press its number, or ← / → then space; r replays; s skips.");
 
 export function render(query, stage, controls, {domain, send}) {
   const {drawings, play} = showOptions(query, stage, domain);

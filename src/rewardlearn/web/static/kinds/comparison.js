@@ -1,9 +1,11 @@
 // Comparisons: A is better, B is better, or about equal.
-import {button, highlightable, showOptions, skipButton} from "../draw.js";
+import {button, highlightable, showOptions, skipButton, touchScreen} from "../draw.js";
 
 export const prompt = "Which is better, A or B?";
-export const hint =
-  "← / → highlight an answer, space or Enter gives it; ↓ says about equal; r replays; s skips.";
+export const hint = () => (touchScreen()
+  ? "Watch both, then tap the better one's button, or About equal; Replay shows them again."
+  : "← / → highlight an answer, space or Enter gives it; ↓ says about equal; r replays; " +
+    "s skips.");
 
 export function render(query, stage, controls, {domain, send}) {
   const {play} = showOptions(query, stage, domain);
@@ -15,7 +17,7 @@ export function render(query, stage, controls, {domain, send}) {
   buttons.forEach((b) => controls.appendChild(b));
   controls.appendChild(skipButton(send));
   controls.appendChild(button("Replay (r)", play, {class: "quiet"}));
-  const move = highlightable(buttons, 1);
+  const move = highlightable(buttons, {ArrowLeft: 0, ArrowRight: 2});  // ← is A, → is B
   return (event) => {
     if (event.key === "r") { play(); return true; }
     if (event.key === "s") { send({skip: true}); return true; }

@@ -1,9 +1,12 @@
 // Demonstrations: the person walks a path from the start, by clicks or arrow keys.
-import {button, element, gridSvg, skipButton} from "../draw.js";
+import {button, domainNotes, element, gridSvg, skipButton, touchScreen} from "../draw.js";
 
-export const prompt = "Show the robot the path you want, from the white circle.";
-export const hint =
-  "Click neighbouring cells or use the arrow keys (space stays put); Backspace undoes; Enter submits.";
+export const prompt = "Show the robot the path you want, from the cell marked S.";
+export const hint = () => (touchScreen()
+  ? "Tap neighbouring cells to walk the path (tap the same cell to stay); Undo takes back a " +
+    "step; then Submit."
+  : "Click neighbouring cells or use the arrow keys (space stays put); Backspace undoes; " +
+    "Enter submits.");
 
 export function render(query, stage, controls, {domain, send}) {
   const {cols, rows} = domain;
@@ -33,11 +36,13 @@ export function render(query, stage, controls, {domain, send}) {
     const centre = drawing.centre;
     const line = drawing.svg.querySelector("polyline");
     line.setAttribute("points", path.map((c) => centre(c).join(",")).join(" "));
-    const circle = drawing.svg.querySelector("circle");
+    const circle = drawing.svg.querySelector("circle.agent");
     const [x, y] = centre(path[path.length - 1]);
     circle.setAttribute("cx", x);
     circle.setAttribute("cy", y);
   })(drawing.show);
+  drawing.svg.setAttribute("aria-label", "the grid: your path starts at the cell marked S");
+  domainNotes(stage, domain);
   stage.appendChild(drawing.svg);
   stage.appendChild(counter);
   controls.appendChild(button("Undo (Backspace)", () => {

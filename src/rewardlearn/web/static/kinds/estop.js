@@ -1,13 +1,18 @@
 // E-stops: the robot's path plays once; STOP where it goes wrong, or let it finish.
-import {button, gridSvg, loop, skipButton, stopAnimations} from "../draw.js";
+import {
+  button, domainNotes, gridSvg, loop, skipButton, stopAnimations, touchScreen,
+} from "../draw.js";
 
 export const prompt = "Stop the robot as soon as it goes wrong.";
-export const hint =
-  "Press space (or STOP) to stop it; if nothing went wrong, press Enter after it finishes.";
+export const hint = () => (touchScreen()
+  ? "Tap STOP as soon as it goes wrong; if nothing did, tap It was fine when it ends."
+  : "Press space (or STOP) to stop it; if nothing went wrong, press Enter after it finishes.");
 
 export function render(query, stage, controls, {domain, send}) {
   const cells = query.trajectory.cells;
+  domainNotes(stage, domain);
   const drawing = gridSvg(domain, cells);
+  drawing.svg.setAttribute("aria-label", "the robot's path, played once");
   stage.appendChild(drawing.svg);
   let step = 0;
   let finished = false;

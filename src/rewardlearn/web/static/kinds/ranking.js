@@ -1,9 +1,12 @@
 // Rankings: options picked best first (the last place is implied), reordered by dragging.
-import {LETTERS, button, element, highlightable, showOptions, skipButton} from "../draw.js";
+import {
+  LETTERS, button, element, highlightable, showOptions, skipButton, touchScreen,
+} from "../draw.js";
 
 export const prompt = "Rank them, best first.";
-export const hint =
-  "Click them (or press their numbers) from best to worst, drag to reorder, Enter submits.";
+export const hint = () => (touchScreen()
+  ? "Tap them from best to worst, then Submit; Undo takes back the last one."
+  : "Click them (or press their numbers) from best to worst, drag to reorder, Enter submits.");
 
 export function render(query, stage, controls, {domain, send}) {
   const {drawings, play} = showOptions(query, stage, domain);

@@ -1,12 +1,13 @@
 // Ratings: one trajectory scored from 1 (worst) to K (best), by click or number key.
-import {button, highlightable, showOptions, skipButton} from "../draw.js";
+import {button, highlightable, showOptions, skipButton, touchScreen} from "../draw.js";
 
 const levelsOf = (query) => query.levels || 5;
 export const prompt = (query) =>
   `How good is this, from 1 (worst) to ${levelsOf(query)} (best)?`;
-export const hint = (query) =>
-  `Press its score (1 to ${levelsOf(query)}) or click it, or ← / → then space; r replays; ` +
-  "s skips.";
+export const hint = (query) => (touchScreen()
+  ? `Tap a score from 1 to ${levelsOf(query)}; Replay shows it again.`
+  : `Press its score (1 to ${levelsOf(query)}) or click it, or ← / → then space; r replays; ` +
+    "s skips.");
 
 export function render(query, stage, controls, {domain, send}) {
   const {play} = showOptions(query, stage, domain);
@@ -17,7 +18,8 @@ export function render(query, stage, controls, {domain, send}) {
   buttons.forEach((b) => controls.appendChild(b));
   controls.appendChild(skipButton(send));
   controls.appendChild(button("Replay (r)", play, {class: "quiet"}));
-  const move = highlightable(buttons, Math.floor(levels / 2));
+  const middle = Math.floor(levels / 2);
+  const move = highlightable(buttons, {ArrowLeft: middle, ArrowRight: middle});
   return (event) => {
     const number = Number.parseInt(event.key, 10);
     if (levels <= 9 && number >= 1 && number <= levels) { buttons[number - 1].click(); return true; }
