@@ -302,12 +302,13 @@ class SessionStore:
             ).fetchone()
         return None if row is None else answered
 
-    def answers(self, token: str, *, after: int = -1) -> list[tuple[int, dict, object]]:
+    def answers(self, token: str, *, after: int = -1, times: bool = False) -> list[tuple]:
         """``(query id, query, answer)`` of every answered query, in the order asked.
 
         Args:
             token: The session.
             after: Only queries with a larger id (to read what is new since a given one).
+            times: Add the time each answer was stored (seconds since the epoch) to each.
 
         Raises:
             StoreError: If a record is not valid JSON, or an answer is missing before later
@@ -317,15 +318,15 @@ class SessionStore:
             self._check_session(db, token)
             self._check_order(db, token)
             rows = db.execute(
-                "SELECT q.query_id, q.record, a.chosen FROM queries q JOIN answers a "
+                "SELECT q.query_id, q.record, a.chosen, a.received FROM queries q JOIN answers a "
                 "ON a.token = q.token AND a.query_id = q.query_id "
                 "WHERE q.token = ? AND q.query_id > ? ORDER BY q.query_id",
                 (token, int(after)),
             ).fetchall()
         return [
             (int(i), self._load(record, "query record", token, i, kind=dict),
-             self._load(chosen, "answer", token, i))
-            for i, record, chosen in rows
+             self._load(chosen, "answer", token, i), *((float(at),) if times else ()))
+            for i, record, chosen, at in rows
         ]  # fmt: skip
 
     def queries(self, token: str, *, after: int = -1) -> list[tuple[int, dict]]:

@@ -2,17 +2,23 @@
 
 Routes (every API answer is JSON; errors are ``{"error": message}`` with a 4xx status):
 
-- ``GET /``: start page; ``POST /api/sessions`` (a JSON body, ``{}`` or ``{"query": kind}``)
-  starts a session and returns its token and page address ``/s/{token}``.
-- ``GET /s/{token}``: the session's page.
+- ``GET /``: start page; ``POST /api/sessions`` (a JSON body, ``{}``, ``{"query": kind}``,
+  with ``"participant": id`` too if known) starts a session and returns its token and page
+  address ``/s/{token}``. A study (:mod:`rewardlearn.humans.study`) fixes the kind.
+- ``GET /s/{token}``: the session's page (a page saying the link is not valid, with a way
+  back, for an unknown token).
 - ``GET /api/sessions/{token}``: progress, the estimate and the pending query.
 - ``POST /api/sessions/{token}/answers`` with ``{"query_id": id, "answer": {...}}``: stores
   the answer (committed before the reply), learns from it and returns the new state.
+- ``POST /api/sessions/{token}/undo`` with ``{"query_id": id}`` (the pending query): undoes
+  the answer before it (stored as such) and returns the new state.
 - ``GET /api/sessions/{token}/domain``: what the page needs to draw the trajectories.
 - ``GET /api/sessions/{token}/feedback.jsonl``: the session as a feedback dataset.
 - ``GET /static/...``: the page's ES modules: ``session.js`` (sending, retries, the
   estimate), ``draw.js`` (what the kinds share) and ``kinds/{kind}.js``, one per query kind
   (:mod:`rewardlearn.humans.kinds`), imported by the kind's name.
+- With a study: ``GET /experimenter`` and ``/api/experimenter/...``, behind the study's
+  key (:mod:`rewardlearn.web.experimenter`).
 
 Request bodies must be JSON (``Content-Type: application/json``, at most 64 KB). Nothing
 outside the package's static folder and the session store is read or written.
@@ -28,6 +34,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rewardlearn.humans.interactive import InvalidAnswerError, SessionManager, query_kinds
+from rewardlearn.humans.progress import NothingToUndoError
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
     OutOfOrderAnswerError,
@@ -81,6 +88,7 @@ def create_app(
     settings: "dict | None" = None,
     *,
     allowed_hosts: "list[str] | None" = None,
+    study=None,
 ) -> "fastapi.FastAPI":
     """The FastAPI application.
 
@@ -90,6 +98,8 @@ def create_app(
             ...; see :data:`rewardlearn.humans.DEFAULT_SETTINGS`).
         allowed_hosts: Host names requests may address (others get a 400); None accepts
             any. :func:`serve` on loopback allows only loopback names.
+        study: A :class:`rewardlearn.humans.study.Study`: its settings replace ``settings``,
+            its query kind is the only one offered, and the experimenter's page is served.
     """
     fastapi = _import_fastapi()
     from fastapi import Request
@@ -97,13 +107,19 @@ def create_app(
     from fastapi.staticfiles import StaticFiles
     from starlette.exceptions import HTTPException as StarletteHTTPException
 
+    from rewardlearn.humans.study import Study
+
+    if study is not None and not isinstance(study, Study):
+        raise TypeError(f"study: expected a Study (load_study(path)), got {type(study).__name__}")
     if not isinstance(store, SessionStore):
         store = SessionStore(store)
-    manager = SessionManager(store, settings)
+    manager = SessionManager(store, settings if study is None else study.settings)
     defaults = manager.defaults
     kinds = query_kinds(
         defaults["env"], defaults["acquisition"], defaults["pool_seed"], defaults["options"]
     )
+    if study is not None:
+        kinds = (defaults["query"],)
     app = fastapi.FastAPI(title="rewardlearn", docs_url=None, redoc_url=None, openapi_url=None)
     app.state.manager = manager
     static = _static()
@@ -122,6 +138,10 @@ def create_app(
     @app.exception_handler(UnknownQueryError)
     def unknown_query(request, exception):
         return error(404, f"query_id: this session has no query {exception.args[0]!r}")
+
+    @app.exception_handler(NothingToUndoError)
+    def nothing_to_undo(request, exception):
+        return error(409, str(exception))
 
     @app.exception_handler(AlreadyAnsweredError)
     def replayed(request, exception):
@@ -179,25 +199,37 @@ def create_app(
     def config():
         defaults = manager.defaults
         return {"env": defaults["env"], "query": defaults["query"], "query_kinds": list(kinds),
-                "acquisition": defaults["acquisition"], "queries": defaults["queries"]}  # fmt: skip
+                "acquisition": defaults["acquisition"], "queries": defaults["queries"],
+                "study": None if study is None else study.public()}  # fmt: skip
 
     @app.post("/api/sessions", status_code=201)
     async def create_session(request: Request):
         body, failure = await json_body(request, required=False)
         if failure is not None:
             return failure
-        unknown = sorted(set(body) - {"query"})
+        unknown = sorted(set(body) - {"query", "participant"})
         if unknown:
-            return error(422, f"body: unexpected field(s) {unknown}; a session takes 'query'")
+            return error(
+                422, f"body: unexpected field(s) {unknown}; a session takes 'query' and "
+                "'participant'",
+            )  # fmt: skip
         query = body.get("query", manager.defaults["query"])
         if not isinstance(query, str) or query not in kinds:
-            return error(422, f"query: expected one of {', '.join(kinds)}, got {query!r}")
-        token = await _in_thread(manager.create, query=query)
+            what = "this study asks only" if study is not None else "expected one of"
+            return error(422, f"query: {what} {', '.join(kinds)}, got {query!r}")
+        participant = body.get("participant")
+        try:
+            token = await _in_thread(manager.create, query=query, participant=participant)
+        except (ValueError, TypeError) as failure:
+            return error(422, str(failure))
         return JSONResponse({"token": token, "url": f"/s/{token}"}, status_code=201)
 
     @app.get("/s/{token}", include_in_schema=False)
     def session_page(token: str):
-        store.settings(token)  # an unknown token is a 404, not an empty page
+        try:
+            store.settings(token)
+        except UnknownSessionError:  # a page that says so, with a way back, not raw JSON
+            return FileResponse(static / "missing.html", status_code=404, media_type="text/html")
         return FileResponse(static / "session.html", media_type="text/html")
 
     @app.get("/api/sessions/{token}")
@@ -228,14 +260,32 @@ def create_app(
             return error(404, f"query_id: this session has no query {query_id}")
         return await _in_thread(manager.answer, token, query_id, body["answer"])
 
+    @app.post("/api/sessions/{token}/undo")
+    async def undo(token: str, request: Request):
+        body, failure = await json_body(request, required=True)
+        if failure is not None:
+            return failure
+        if set(body) != {"query_id"}:
+            return error(422, "body: expected exactly the field 'query_id' (the pending query)")
+        query_id = body["query_id"]
+        if isinstance(query_id, bool) or not isinstance(query_id, int):
+            return error(422, f"query_id: expected an integer, got {query_id!r}")
+        if not 0 <= query_id < 2**62:
+            return error(404, f"query_id: this session has no query {query_id}")
+        return await _in_thread(manager.undo, token, query_id)
+
     @app.get("/api/sessions/{token}/feedback.jsonl")
     def export(token: str):
         text = manager.export(token)
         return PlainTextResponse(
             text, media_type="application/x-ndjson",
-            headers={"Content-Disposition": 'attachment; filename="feedback.jsonl"'},
+            headers={"Content-Disposition": f'attachment; filename="{download_name(token)}"'},
         )  # fmt: skip
 
+    if study is not None:
+        from rewardlearn.web.experimenter import add_experimenter_routes
+
+        add_experimenter_routes(app, manager, study, static)
     app.mount("/static", StaticFiles(directory=static), name="static")
     app.add_middleware(_Headers)
     if allowed_hosts is not None:
@@ -287,6 +337,11 @@ class _Headers:
         return send_with_headers
 
 
+def download_name(token: str) -> str:
+    """The file name of a session's export: ``feedback-`` and the token's first 8 characters."""
+    return f"feedback-{token[:8]}.jsonl"
+
+
 async def _in_thread(function, *args, **kwargs):
     """Run blocking work (SQLite commits, belief updates) off the event loop."""
     from starlette.concurrency import run_in_threadpool
@@ -301,9 +356,13 @@ def serve(
     host: str = "127.0.0.1",
     port: int = 8000,
     log_level: str = "warning",
+    study=None,
 ) -> None:
-    """Run the app under uvicorn until interrupted (listens on loopback by default)."""
-    app = create_app(store, settings, allowed_hosts=_allowed_hosts(host))
+    """Run the app under uvicorn until interrupted (listens on loopback by default).
+
+    ``study`` is passed to :func:`create_app`.
+    """
+    app = create_app(store, settings, allowed_hosts=_allowed_hosts(host), study=study)
     try:
         import uvicorn
     except ImportError as error:

@@ -10,6 +10,7 @@ const token = decodeURIComponent(window.location.pathname.split("/").pop());
 const api = `/api/sessions/${encodeURIComponent(token)}`;
 
 let domain = null;      // how to draw trajectories (from /domain)
+let config = null;      // the server's settings and study (from /api/config)
 let current = null;     // the state last received
 let sending = false;    // an answer is on its way
 let keyHandler = null;  // the keyboard handler of the query on screen
@@ -127,6 +128,7 @@ async function render(state) {
     document.getElementById("prompt").textContent = "Thank you, that is everything.";
     document.getElementById("hint").textContent =
       "Your answers are saved; you can download them below.";
+    showCompletion(stage);
     keyHandler = null;
     return;
   }
@@ -135,7 +137,70 @@ async function render(state) {
   document.getElementById("prompt").textContent = `Question ${answered + 1}: ${text(kind.prompt)}`;
   document.getElementById("hint").textContent = text(kind.hint);
   document.getElementById("query").dataset.queryId = String(query.id);
-  keyHandler = kind.render(query, stage, controls, {domain, send});
+  const handler = kind.render(query, stage, controls, {domain, send});
+  if (state.can_undo) {
+    const undo = document.createElement("button");
+    undo.textContent = "Undo last answer (u)";
+    undo.className = "quiet";
+    undo.id = "undo";
+    undo.addEventListener("click", () => undoLast(query.id));
+    controls.appendChild(undo);
+  }
+  keyHandler = (event) => {
+    if (handler(event)) return true;
+    if (event.key === "u" && state.can_undo) { undoLast(query.id); return true; }
+    return false;
+  };
+}
+
+async function undoLast(queryId) {
+  // the answer before the pending query is taken back (and kept, marked as undone)
+  if (sending) return;
+  sending = true;
+  setStatus("Undoing…");
+  try {
+    const response = await fetch(`${api}/undo`, {
+      method: "POST",
+      headers: {"Content-Type": "application/json"},
+      body: JSON.stringify({query_id: queryId}),
+    });
+    const body = await response.json();
+    if (!response.ok) { showError(body.error || response.statusText); setStatus(""); return; }
+    showError("");
+    setStatus("Your last answer was undone; here is that question again.");
+    await render(body);
+  } catch (failure) {
+    showError("Could not reach the server to undo; try again.");
+    setStatus("");
+  } finally {
+    sending = false;
+  }
+}
+
+function showCompletion(stage) {
+  // a study's completion code and where to go next
+  const study = config && config.study;
+  if (!study || !(study.completion_code || study.redirect_url)) return;
+  const box = document.createElement("div");
+  box.className = "completion";
+  if (study.completion_code) {
+    const line = document.createElement("p");
+    line.append("Your completion code: ");
+    const code = document.createElement("code");
+    code.id = "completion-code";
+    code.textContent = study.completion_code;
+    line.appendChild(code);
+    box.appendChild(line);
+  }
+  if (study.redirect_url) {
+    const link = document.createElement("a");
+    link.href = study.redirect_url;
+    link.id = "redirect";
+    link.className = "primary-link";
+    link.textContent = "Continue to finish the study";
+    box.appendChild(link);
+  }
+  stage.appendChild(box);
 }
 
 async function getJson(url) {
@@ -170,6 +235,8 @@ async function main() {
   const {response, body} = await getJson(`${api}/domain`);
   if (!response.ok) { showError(body.error || response.statusText); return; }
   domain = body;
+  const settings = await getJson("/api/config");
+  if (settings.response.ok) config = settings.body;
   await refresh();
   const waiting = remembered();  // an answer given before the page was closed or reloaded
   if (waiting && current && current.query && waiting.query_id === current.query.id) {
