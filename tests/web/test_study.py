@@ -1,6 +1,7 @@
 """A study file: its checks, the fixed query kind, participant ids and the experimenter's API."""
 
 import json
+import re
 
 import pytest
 from fastapi.testclient import TestClient
@@ -143,3 +144,14 @@ def test_a_study_without_a_consent_or_code_is_fine(tmp_path):
     )
     config = TestClient(create_app(tmp_path / "s.db", study=study)).get("/api/config").json()
     assert config["study"]["consent"] is None and len(config["query_kinds"]) == 1
+
+
+def test_the_readme_study_file_loads(tmp_path):
+    from pathlib import Path
+
+    readme = (Path(__file__).parents[2] / "README.md").read_text()
+    (block,) = re.findall(r"```toml\n(.*?)```", readme, flags=re.S)
+    path = tmp_path / "study.toml"
+    path.write_text(block)
+    study = load_study(path)
+    assert study.settings["skips_count"] is False and study.settings["queries"] == 15
