@@ -3,6 +3,7 @@ experimenter's page. Chromium headless, driven by Playwright (see test_browser.p
 
 import json
 import re
+from pathlib import Path
 
 import pytest
 from servers import free_port, start_server, stop_server
@@ -84,7 +85,8 @@ def test_a_participant_runs_a_study_with_an_undo_and_the_experimenter_sees_it(
     expect(experimenter.locator("#answers tbody")).to_contain_text("undone")
     with experimenter.expect_download() as download:
         experimenter.click("#export")
-    lines = [json.loads(line) for line in open(download.value.path()).read().splitlines()]
+    text = Path(download.value.path()).read_text()
+    lines = [json.loads(line) for line in text.splitlines()]
     assert [line["undone"] for line in lines] == [True, False, False, False, False]
     assert [line["undo"] for line in lines] == [False, True, False, False, False]
 
