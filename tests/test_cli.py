@@ -86,12 +86,13 @@ def test_learn_reads_a_feedback_file(tmp_path, capsys):
     save_feedback(tmp_path / "answers.jsonl", [answers])
     argv = ["learn", "--feedback", str(tmp_path / "answers.jsonl"), "--out", str(tmp_path)]
     assert main([*argv, "--samples", "2000"]) == 0
-    out = capsys.readouterr().out
+    out, err = capsys.readouterr()
+    assert "warning" not in err  # these chains mix
     means = [float(line.split("│")[2].split()[0]) for line in out.splitlines() if "w[" in line]
     np.testing.assert_allclose(means, w, atol=0.1)
     assert (tmp_path / "marginals.png").exists()
     assert main(["learn", "--feedback", str(tmp_path / "missing.jsonl")]) == 2
-    assert "missing.jsonl" in capsys.readouterr().err
+    assert "--feedback: no such file:" in capsys.readouterr().err
 
 
 def test_active_experiment_writes_curves(tmp_path, capsys):
@@ -107,4 +108,4 @@ def test_active_experiment_writes_curves(tmp_path, capsys):
     assert all(-1.0 <= float(r["alignment"]) <= 1.0 for r in rows)
     assert (tmp_path / "alignment.png").stat().st_size > 0
     assert main(["experiment", "active", "--acquisition", "psychic", "--out", str(tmp_path)]) == 2
-    assert "unknown 'psychic'" in capsys.readouterr().err
+    assert "--acquisition: unknown 'psychic'" in capsys.readouterr().err

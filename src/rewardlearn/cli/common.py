@@ -96,7 +96,7 @@ _FLAGS = {
     "id": "--env", "env": "--env", "n_samples": "--samples", "n_chains": "--chains",
     "burn_in": "--burn-in", "thin": "--thin", "query": "--query",
     "acquisition": "--acquisition", "queries": "--queries", "beta": "--beta",
-    "seed": "--seed", "seeds": "--seeds", "horizon": "--horizon",
+    "seed": "--seed", "seeds": "--seeds", "horizon": "--horizon", "study": "--study",
 }  # fmt: skip
 _WRAPPERS = ("defaults", "settings")
 _PREFIX = re.compile(r"^([A-Za-z_][\w]*): ")

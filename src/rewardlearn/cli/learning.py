@@ -53,7 +53,9 @@ def learn_posterior(arguments: argparse.Namespace) -> int:
     try:
         items = fb.load_feedback(arguments.feedback, mdp=mdp)
     except ValueError as error:
-        hint = "" if mdp is not None else " (demonstrations and critiques need --env)"
+        hint = ""
+        if mdp is None:
+            hint = " (demonstrations, critiques and E-stops need a grid --env, e.g. gridworld)"
         raise UsageError(f"--feedback: {flag_message(error)}{hint}") from None
     if not items:
         raise UsageError(f"--feedback: {arguments.feedback} holds no feedback")
@@ -102,9 +104,9 @@ def mixing_warning(rhat, ess, arguments: argparse.Namespace) -> str | None:
     rhat, ess = np.asarray(rhat, dtype=float), np.asarray(ess, dtype=float)
     problems = []
     if np.any(rhat > RHAT_HIGH):
-        problems.append(f"R-hat up to {np.nanmax(rhat):.2f} (> {RHAT_HIGH})")
+        problems.append(f"R-hat up to {np.nanmax(rhat):.2f} > {RHAT_HIGH}")
     if np.any(ess < ESS_LOW):
-        problems.append(f"effective sample size as low as {np.nanmin(ess):.0f} (< {ESS_LOW})")
+        problems.append(f"effective sample size as low as {np.nanmin(ess):.0f} < {ESS_LOW}")
     if not problems:
         return None
     return (

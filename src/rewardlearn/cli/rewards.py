@@ -75,8 +75,10 @@ def load_reward(path: Path, flag: str = "--reward") -> SavedReward:
     try:
         with np.load(path, allow_pickle=False) as archive:
             contents = {name: archive[name] for name in archive.files}
-    except (OSError, ValueError) as error:
-        raise UsageError(f"{flag}: {path} is not a reward file ({error})") from None
+    except (OSError, ValueError):
+        raise UsageError(
+            f"{flag}: {path} is not a reward file (expected the .npz `irl --save-reward` writes)"
+        ) from None
     if str(contents.get("format", "")) != FORMAT:
         raise UsageError(f"{flag}: {path} is not a reward file (`irl --save-reward` writes one)")
     if int(contents.get("version", -1)) != VERSION:

@@ -6,6 +6,7 @@ import argparse
 import contextlib
 import errno
 import socket
+import urllib.parse
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -133,10 +134,14 @@ def serve(arguments: argparse.Namespace) -> int:
     from rewardlearn.humans import SessionManager
     from rewardlearn.web import serve as serve_page
 
-    settings = checked_settings(arguments, "serve")
-    study = _load_study(arguments.study) if arguments.study is not None else None
-    if study is not None and "study" not in inspect.signature(serve_page).parameters:
-        raise UsageError("--study: this version of the web app does not run studies")
+    study = None
+    if arguments.study is not None:  # the study's own settings replace the options
+        study = _load_study(arguments.study)
+        if "study" not in inspect.signature(serve_page).parameters:
+            raise UsageError("--study: this version of the web app does not run studies")
+        settings = dict(study.settings)
+    else:
+        settings = checked_settings(arguments, "serve")
     port = listening_port(arguments.host, arguments.port)
     host = f"[{arguments.host}]" if ":" in arguments.host else arguments.host
     where = f"http://{host}:{port}/"
@@ -147,7 +152,8 @@ def serve(arguments: argparse.Namespace) -> int:
         print(f"rewardlearn serve: {where} (sessions in {arguments.db}); Ctrl-C stops", flush=True)
         extra = {}
         if study is not None:
-            print(f"experimenter page: {where}experimenter?key={study.experimenter_key}",
+            key = urllib.parse.quote(study.experimenter_key, safe="")
+            print(f"experimenter page: {where}experimenter?key={key}",
                   flush=True)  # fmt: skip
             extra["study"] = study
         serve_page(arguments.db, settings, host=arguments.host, port=port, **extra)

@@ -131,6 +131,14 @@ def make_world(arguments: argparse.Namespace, command: str = "demo", progress=No
         raise UsageError(f"--horizon: expected a positive number, got {arguments.horizon}")
     env = arguments.env or metadata.get("env") or DEFAULT_ENV
     entry = resolve_env(str(env), command)
+    recorded = metadata.get("env")
+    names = env_names()
+    if (arguments.env is not None and recorded in names
+            and names[recorded].registry_id != entry.registry_id):  # fmt: skip
+        raise UsageError(
+            f"--env: {demos_file} was recorded in {recorded}, not {arguments.env}; "
+            "leave out --env to use the file's"
+        )
     seed = arguments.seed
     if seed is None:
         seed = metadata.get("seed", 0) if isinstance(metadata.get("seed"), int) else 0
