@@ -9,7 +9,7 @@ import pytest
 from rewardlearn.humans import AlreadyAnsweredError, SessionManager
 
 SETTINGS = {"env": "driver", "query": "comparison", "particles": 200, "moves": 2,
-            "scoring_samples": 200}  # fmt: skip
+            "scoring_samples": 200, "skips_count": True}  # fmt: skip  (a fixed total)
 ANSWERS = [{"choice": 0}, {"choice": 1}, {"choice": "equal"}, {"skip": True}]
 STORED = [{"choice": 0}, {"choice": 1}, {"choice": 2}, {"skip": True}]
 

@@ -65,7 +65,7 @@ def test_skips_that_do_not_count_leave_the_session_open_until_enough_answers(tmp
         assert not manager.state(token)["done"], n
         state = manager.answer(token, manager.state(token)["query"]["id"], {"skip": True})
     assert state["done"] and state["skipped"] == 6 and state["answered"] == 0
-    counting = SessionManager(tmp_path / "t.db", {**SETTINGS, "queries": 2})
+    counting = SessionManager(tmp_path / "t.db", {**SETTINGS, "queries": 2, "skips_count": True})
     token = counting.create(seed=3)
     for _ in range(2):
         state = counting.answer(token, counting.state(token)["query"]["id"], {"skip": True})

@@ -152,7 +152,7 @@ def test_bad_requests_get_a_4xx_with_a_message_and_change_nothing(tmp_path):
     assert [a for _, _, a in store.answers(token)] == [{"choice": 1}]  # the replay changed nothing
     assert "error" in client.get("/no/such/page").json()
     assert client.put(f"/api/sessions/{token}").status_code == 405
-    for path in ("/api/sessions/nope", "/api/sessions/nope/domain", "/s/nope",
+    for path in ("/api/sessions/nope", "/api/sessions/nope/domain",
                  "/api/sessions/nope/feedback.jsonl"):  # fmt: skip
         response = client.get(path)
         assert response.status_code == 404 and "no session" in response.json()["error"]

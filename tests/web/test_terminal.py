@@ -48,7 +48,7 @@ def test_ask_answers_in_the_terminal_and_learn_reads_the_export(tmp_path):
     db, out = tmp_path / "s.db", tmp_path / "answers.jsonl"
     done = rewardlearn(
         "ask", "--db", str(db), "--env", "gridworld", "--query", "demonstration",
-        "--queries", "3", "--export", str(out), stdin="zz\nx\nxx\ns\n",
+        "--queries", "3", "--export", str(out), stdin="zz\nx\nxx\ns\nx\n",
     )  # fmt: skip
     assert done.returncode == 0, done.stderr
     assert "not an answer" in done.stdout  # "zz" was refused and asked again
@@ -58,7 +58,7 @@ def test_ask_answers_in_the_terminal_and_learn_reads_the_export(tmp_path):
     answers = [a for _, _, a in store.answers(token)]
     assert answers[2] == {"skip": True} and len(answers[1]["path"]) == 3
     items = load_feedback(out, mdp=make_domain("gridworld").mdp)
-    assert len(items) == 2  # the skip is not feedback
+    assert len(items) == 3  # the skip is not feedback, and does not use up a question
     learned = rewardlearn("learn", "--feedback", str(out), "--samples", "200",
                           "--out", str(tmp_path / "learn"))  # fmt: skip
     assert learned.returncode == 0, learned.stderr

@@ -30,7 +30,7 @@ DEFAULT_SETTINGS = {
     "moves": 8,
     "scoring_samples": 200,
     "pool_seed": 0,
-    "skips_count": True,
+    "skips_count": False,
     "participant": None,
 }
 """Settings of a new session; ``seed`` (of the particles and of every random choice) is
@@ -90,7 +90,7 @@ class SessionSettings:
     moves: int
     scoring_samples: int
     pool_seed: int
-    skips_count: bool = True
+    skips_count: bool = False
     participant: str | None = None
     seed: int | None = None
 
