@@ -93,7 +93,7 @@ def existing_file(path: Path, flag: str) -> Path:
 
 # internal argument names that some messages start with, and the flag a user typed instead
 _FLAGS = {
-    "id": "--env", "env": "--env", "n_samples": "--samples", "n_chains": "--chains",
+    "id": "--env", "env": "--env", "mdp": "--env", "n_samples": "--samples", "n_chains": "--chains",
     "burn_in": "--burn-in", "thin": "--thin", "query": "--query",
     "acquisition": "--acquisition", "queries": "--queries", "beta": "--beta",
     "seed": "--seed", "seeds": "--seeds", "horizon": "--horizon", "study": "--study",

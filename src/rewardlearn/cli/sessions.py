@@ -156,7 +156,12 @@ def serve(arguments: argparse.Namespace) -> int:
             print(f"experimenter page: {where}experimenter?key={key}",
                   flush=True)  # fmt: skip
             extra["study"] = study
-        serve_page(arguments.db, settings, host=arguments.host, port=port, **extra)
+        try:
+            serve_page(arguments.db, settings, host=arguments.host, port=port, **extra)
+        except SystemExit as stop:  # uvicorn exits when it cannot listen after all
+            if stop.code not in (0, None):
+                raise UsageError(f"--port: could not listen on {arguments.host}:{port}") from None
+            raise
     return 0
 
 
