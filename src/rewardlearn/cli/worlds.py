@@ -46,10 +46,15 @@ def demos_value(text: str) -> int | Path:
 
 def world_arguments(parser: argparse.ArgumentParser, command: str) -> None:
     """The options of a planted-reward world (``demo`` and ``irl``)."""
-    parser.add_argument("--env", default=None, metavar="NAME", help=env_help(command, DEFAULT_ENV))
-    parser.add_argument("--seed", type=int, default=None,
-                        help="seed for the world and the rollouts (default: 0, or the seed "
-                             "a --demos file was made with)")  # fmt: skip
+    default = DEFAULT_ENV if command != "irl" else f"a --demos file's, else {DEFAULT_ENV}"
+    parser.add_argument("--env", default=None, metavar="NAME", help=env_help(command, default))
+    seed_default = "0" if command != "irl" else "the seed a --demos file was made with, else 0"
+    parser.add_argument(
+        "--seed",
+        type=int,
+        default=None,
+        help=f"seed for the world and the rollouts (default: {seed_default})",
+    )
     if command == "irl":
         parser.add_argument("--demos", type=demos_value, default=20, metavar="N|FILE",
                             help="number of demonstrations to roll out, or a demonstrations "
