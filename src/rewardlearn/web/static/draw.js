@@ -241,7 +241,8 @@ export function showOptions(query, stage, domain) {
   // The options of a pool query side by side, each playing; returns them and a replay.
   // Driver options share one fixed view that holds both cars in every frame of each.
   domainNotes(stage, domain);
-  const row = element("div", {class: query.options.length > 2 ? "options compact" : "options"});
+  const count = query.options.length;
+  const row = element("div", {class: count > 2 ? "options compact" : count === 1 ? "options single" : "options"});
   const view = domain.kind === "driver" ? driverView(domain, query.options, 180, 300) : null;
   const drawings = query.options.map((option, i) => {
     const card = element("figure", {class: "option", "data-option": i});

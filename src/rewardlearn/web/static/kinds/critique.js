@@ -83,9 +83,9 @@ export function render(query, stage, controls, {domain, send}) {
     for (const cell of new Set([...bad].map((t) => cells[t]))) {
       drawing.rects[cell].classList.add("marked-bad");
       const [x, y] = drawing.corner(cell);
-      for (const [colour, width] of [["#ffffff", 9], ["#b00020", 5]]) {
-        outlines.appendChild(svgElement("rect", {x: x + 4, y: y + 4, width: drawing.size - 8,
-          height: drawing.size - 8, fill: "none", stroke: colour, "stroke-width": width,
+      for (const [colour, width] of [["#ffffff", 11], ["#b00020", 7]]) {
+        outlines.appendChild(svgElement("rect", {x: x + 5.5, y: y + 5.5, width: drawing.size - 11,
+          height: drawing.size - 11, fill: "none", stroke: colour, "stroke-width": width,
           class: "bad-outline", "data-cell": cell}));
       }
     }
