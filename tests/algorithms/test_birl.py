@@ -125,3 +125,17 @@ def test_samples_the_posterior_of_state_action_demonstrations():
     )
     tabular = BayesianIRL(reward="tabular", n_samples=8, burn_in=2, random_state=0)
     assert tabular.fit(mdp, demos).feedback_.n_features == mdp.n_states
+
+
+def test_fit_reports_progress_without_changing_the_draws():
+    mdp = rl.envs.feature_gridworld(4, 3, gamma=0.9, rng=0)
+    expert = rl.planning.boltzmann_policy(mdp, mdp.reward(mdp.true_weights), beta=10)
+    demos = rl.data.rollouts(mdp, expert, 3, 6, rng=1)
+    settings = {"n_samples": 20, "n_chains": 2, "burn_in": 4, "thin": 1, "random_state": 0}
+    steps = []
+    counted = BayesianIRL(**settings).fit(mdp, demos, progress=lambda *s: steps.append(s))
+    assert steps == [(i + 1, 14) for i in range(14)]
+    plain = BayesianIRL(**settings).fit(mdp, demos)
+    np.testing.assert_array_equal(counted.samples_, plain.samples_)
+    with pytest.raises(TypeError, match="progress"):
+        BayesianIRL(**settings).fit(mdp, demos, progress=3)

@@ -6,7 +6,7 @@ import pytest
 from rewardlearn.cli import main
 from rewardlearn.cli.common import flag_message
 from rewardlearn.cli.learning import mixing_warning
-from rewardlearn.cli.progress import counting_sweeps, posterior_steps
+from rewardlearn.cli.progress import posterior_steps
 
 
 def test_unmixed_chains_warn_in_one_line_naming_the_flags(demonstration_answers, tmp_path,
@@ -40,9 +40,14 @@ def test_progress_counts_every_sampler_step():
     )
     steps = []
     settings = {"n_samples": 30, "n_chains": 2, "burn_in": 7, "thin": 2}
-    with counting_sweeps(lambda: steps.append(1)):
-        inference.posterior(answers, rng=0, **settings)
-    assert len(steps) == posterior_steps(**settings) == 7 + 15 * 2
+    counted = inference.posterior(answers, rng=0, progress=lambda *s: steps.append(s), **settings)
+    total = posterior_steps(**settings)
+    assert total == 7 + 15 * 2 and steps == [(i + 1, total) for i in range(total)]
+    # reporting progress changes no draw
+    plain = inference.posterior(answers, rng=0, **settings)
+    np.testing.assert_array_equal(counted.samples, plain.samples)
+    with pytest.raises(TypeError, match="progress"):
+        inference.posterior(answers, rng=0, progress="bar", **settings)
 
 
 def test_bad_counts_and_missing_files_are_one_line_errors(tmp_path, capsys, single_line):

@@ -8,8 +8,9 @@ import pytest
 
 from rewardlearn.humans import AlreadyAnsweredError, SessionManager
 
+# skips count, so that a session has a fixed number of queries
 SETTINGS = {"env": "driver", "query": "comparison", "particles": 200, "moves": 2,
-            "scoring_samples": 200, "skips_count": True}  # fmt: skip  (a fixed total)
+            "scoring_samples": 200, "skips_count": True}  # fmt: skip
 ANSWERS = [{"choice": 0}, {"choice": 1}, {"choice": "equal"}, {"skip": True}]
 STORED = [{"choice": 0}, {"choice": 1}, {"choice": 2}, {"skip": True}]
 

@@ -38,6 +38,7 @@ from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 from rewardlearn.envs.shapes import batch_of_one, unambiguous_batch
 from rewardlearn.feedback.demonstrations import StateActionDemonstration, boltzmann_log_likelihood
 from rewardlearn.inference import mh, run_chains, unit_sphere
+from rewardlearn.inference.driver import check_progress
 from rewardlearn.planning import value_iteration
 
 __all__ = ["BayesianIRL", "boltzmann_log_likelihood"]
@@ -135,9 +136,16 @@ class BayesianIRL(EstimatorMixin):
         check_bool(self.warm_start, "warm_start")
         as_rng(self.random_state, "random_state")  # checked here; the stream is drawn in fit
 
-    def fit(self, mdp: TabularMDP, demonstrations: Sequence[Trajectory]) -> BayesianIRL:
-        """Sample the posterior over reward weights; returns self."""
+    def fit(
+        self, mdp: TabularMDP, demonstrations: Sequence[Trajectory], *, progress=None
+    ) -> BayesianIRL:
+        """Sample the posterior over reward weights; returns self.
+
+        ``progress``: None, or ``progress(done, total)`` after every step of the chains
+        (``total = burn_in + ceil(n_samples / n_chains) * thin``), for a progress bar.
+        """
         self._check()
+        check_progress(progress)
         check_tabular_mdp(mdp)
         if mdp.horizon is not None:
             raise ValueError(
@@ -161,6 +169,7 @@ class BayesianIRL(EstimatorMixin):
             self._log_density(demonstration), propose, start, burn_in=self.burn_in,
             n_keep=per_chain, thin=self.thin, step_size=self.step_size,
             target_acceptance=self.target_acceptance if on_sphere else None, rng=rng,
+            progress=progress,
         )  # fmt: skip
         chains, log_posterior = run.positions, run.log_density
         phi = mdp.features

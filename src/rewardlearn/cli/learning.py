@@ -17,7 +17,7 @@ from rewardlearn.cli.common import (
     require_cli_extra,
 )
 from rewardlearn.cli.envnames import env_names, resolve_env
-from rewardlearn.cli.progress import counting_sweeps, posterior_steps
+from rewardlearn.cli.progress import advancing, posterior_steps
 
 __all__ = ["experiment_active", "learn_posterior"]
 
@@ -68,8 +68,9 @@ def learn_posterior(arguments: argparse.Namespace) -> int:
             f"sampling the posterior of {len(items)} feedback item(s)",
             total=posterior_steps(**settings),
         )
-        with counting_sweeps(lambda: progress.advance(task)):
-            belief = inference.posterior(items, prior, rng=arguments.seed, **settings)
+        belief = inference.posterior(
+            items, prior, rng=arguments.seed, progress=advancing(progress, task), **settings
+        )
     try:
         diagnostics = belief.diagnostics()
     except ImportError:  # arviz comes with the 'bayes' extra

@@ -178,19 +178,13 @@ def trajectory_metadata(path: Path) -> dict:
     return metadata if isinstance(metadata, dict) else {}
 
 
-def learners(seed: int, advance=None) -> dict[str, Callable[[], object]]:
-    """A constructor per method; Bayesian IRL calls ``advance()`` after every step."""
+def learners(seed: int) -> dict[str, Callable[[], object]]:
+    """A constructor per method."""
     from rewardlearn import algorithms
-    from rewardlearn.cli.progress import birl_with_progress
-
-    def birl():
-        if advance is None:
-            return algorithms.BayesianIRL(**BIRL_SETTINGS, random_state=seed)
-        return birl_with_progress(advance, **BIRL_SETTINGS, random_state=seed)
 
     return {
         "maxent": algorithms.MaxEntIRL,
-        "birl": birl,
+        "birl": lambda: algorithms.BayesianIRL(**BIRL_SETTINGS, random_state=seed),
         "mmp": algorithms.MaxMarginPlanning,
         "apprenticeship": lambda: algorithms.Apprenticeship(random_state=seed),
         "lp": algorithms.LPIRL,
@@ -198,26 +192,19 @@ def learners(seed: int, advance=None) -> dict[str, Callable[[], object]]:
     }
 
 
-def fit_steps(algo: str) -> int | None:
-    """Steps a fit reports to its progress bar (None: one step, the whole fit)."""
-    from rewardlearn.cli.progress import birl_steps
-
-    return birl_steps(**BIRL_SETTINGS) if algo == "birl" else None
-
-
 def learn(world: World, algo: str, seed: int, progress=None):
     """Fit one method and the table rows that judge its reward against the truth."""
-    task = None
-    if progress is not None:
-        task = progress.add_task(f"  fit {ALGORITHMS[algo]}", total=fit_steps(algo) or 1)
-    advance = None if task is None else (lambda: progress.advance(task))
+    from rewardlearn.cli.progress import advancing
+
+    task = None if progress is None else progress.add_task(f"  fit {ALGORITHMS[algo]}", total=1)
+    options = {}
+    if task is not None and algo == "birl":  # the sampler reports its steps
+        options["progress"] = advancing(progress, task)
     start = time.perf_counter()
-    learner = learners(seed, advance if fit_steps(algo) else None)[algo]().fit(
-        world.mdp, world.demos
-    )
+    learner = learners(seed)[algo]().fit(world.mdp, world.demos, **options)
     seconds = time.perf_counter() - start
     if task is not None:
-        progress.update(task, completed=fit_steps(algo) or 1, visible=False)
+        progress.update(task, completed=1, total=1, visible=False)
     weights = getattr(learner, "weights_", None)
     rows = judge(world, ALGORITHMS[algo], learner.policy_, weights)
     rows.append((f"{ALGORITHMS[algo]} fit time", f"{seconds:.2f} s"))

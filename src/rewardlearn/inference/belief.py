@@ -22,7 +22,7 @@ import numpy as np
 
 from rewardlearn._validation import as_rng, check_positive_int, check_size
 from rewardlearn.inference import mh
-from rewardlearn.inference.driver import Kernel, sample
+from rewardlearn.inference.driver import Kernel, check_progress, sample
 from rewardlearn.inference.target import (  # noqa: F401 - re-exported where they used to live
     MAX_ELEMENTS,
     GaussianPrior,
@@ -184,6 +184,7 @@ def posterior(
     infer_beta: bool = False,
     log_beta_prior: tuple[float, float] = (0.0, 2.0),
     rng=None,
+    progress=None,
 ) -> SampleBelief:
     """Sample the posterior over reward weights given any mix of feedback.
 
@@ -210,6 +211,9 @@ def posterior(
             sphere), which differs by orders of magnitude between per-step and
             whole-trajectory features.
         rng: Seed or ``numpy.random.Generator``.
+        progress: None, or ``progress(done, total)`` called after every step of the
+            chains (``total = burn_in + ceil(n_samples / n_chains) * thin``), for a progress
+            bar; it does not change the draws.
 
     Returns:
         A :class:`SampleBelief`.
@@ -220,6 +224,7 @@ def posterior(
         ValueError: If a setting is out of range or the dimensions disagree.
     """
     items, prior = feedback_and_prior(feedback, prior)
+    check_progress(progress)
     d = prior.d
     if not isinstance(infer_beta, (bool, np.bool_)):
         raise TypeError(f"infer_beta: expected True or False, got {infer_beta!r}")
@@ -244,7 +249,7 @@ def posterior(
         position = np.concatenate([start, log_betas], axis=1)
         chains = mh.GibbsState(position, steps, np.full(log_betas.shape, beta_step),
                                np.full(n, beta_step))  # fmt: skip
-    return _sample(tuple(items), prior, settings, generator, chains)
+    return _sample(tuple(items), prior, settings, generator, chains, progress)
 
 
 def _gibbs_kernel() -> Kernel:
@@ -256,7 +261,7 @@ def _gibbs_kernel() -> Kernel:
     return Kernel(step, lambda sampler: (sampler.state().position, sampler.log_density()))
 
 
-def _sample(feedback, prior, settings, rng, chains: mh.GibbsState) -> SampleBelief:
+def _sample(feedback, prior, settings, rng, chains: mh.GibbsState, progress=None) -> SampleBelief:
     inferred = settings["infer_beta"]
     sampler = mh.RationalityGibbs(
         feedback, prior, chains, target=settings["target_acceptance"],
@@ -265,7 +270,7 @@ def _sample(feedback, prior, settings, rng, chains: mh.GibbsState) -> SampleBeli
     )  # fmt: skip
     n_keep = -(-settings["n_samples"] // len(chains.position))
     run = sample(_gibbs_kernel(), sampler, burn_in=settings["burn_in"], n_keep=n_keep,
-                 thin=settings["thin"], rng=rng)  # fmt: skip
+                 thin=settings["thin"], rng=rng, progress=progress)  # fmt: skip
     draws, d = run.positions, prior.d
     pooled = draws.reshape(-1, draws.shape[2])[: settings["n_samples"]]
     return SampleBelief(

@@ -56,8 +56,24 @@ class Chains(NamedTuple):
         return self.state.step_size
 
 
+def check_progress(progress) -> None:
+    """Raise TypeError unless ``progress`` is None or callable."""
+    if progress is not None and not callable(progress):
+        raise TypeError(
+            f"progress: expected None or a function progress(done, total), got "
+            f"{type(progress).__name__}"
+        )
+
+
 def sample(
-    kernel: Kernel, state, *, burn_in: int, n_keep: int, thin: int, rng: np.random.Generator
+    kernel: Kernel,
+    state,
+    *,
+    burn_in: int,
+    n_keep: int,
+    thin: int,
+    rng: np.random.Generator,
+    progress=None,
 ) -> Chains:
     """Run ``burn_in`` adapting steps, then keep every ``thin``-th of ``n_keep * thin`` more.
 
@@ -68,6 +84,8 @@ def sample(
         n_keep: Positions kept per chain, a positive integer.
         thin: Steps per kept position, a positive integer.
         rng: ``numpy.random.Generator``, drawn from in the order the steps run.
+        progress: None, or ``progress(done, total)`` called after every step (of all
+            chains together), with ``total = burn_in + n_keep * thin``; for progress bars.
 
     Returns:
         The :class:`Chains`.
@@ -78,18 +96,23 @@ def sample(
     """
     burn_in = mh.check_count(burn_in, "burn_in")
     n_keep, thin = check_positive_int(n_keep, "n_keep"), check_positive_int(thin, "thin")
+    check_progress(progress)
+    total = burn_in + n_keep * thin
+    report = (lambda done: None) if progress is None else (lambda done: progress(done, total))
     step, read = kernel
     for iteration in range(burn_in):
         state, _ = step(rng, state, iteration)
+        report(iteration + 1)
     positions, density = read(state)
     n = len(density)
     draws = np.empty((n, n_keep, positions.shape[1]))
     densities = np.empty((n, n_keep))
     accepted = 0
     for kept in range(n_keep):
-        for _ in range(thin):
+        for substep in range(thin):
             state, moved = step(rng, state, None)
             accepted += int(np.sum(moved))
+            report(burn_in + kept * thin + substep + 1)
         draws[:, kept], densities[:, kept] = read(state)
     return Chains(draws, densities, accepted / (n_keep * thin * n), state)
 
@@ -137,6 +160,7 @@ def run_chains(
     step_size: float = 0.1,
     target_acceptance: float | None = None,
     rng: np.random.Generator,
+    progress=None,
 ) -> Chains:
     """Batched random-walk Metropolis-Hastings chains from ``start`` ``(n, d)``.
 
@@ -151,6 +175,7 @@ def run_chains(
         step_size: Initial proposal scale of every chain.
         target_acceptance: Rate the step sizes adapt towards, or None to keep them fixed.
         rng: ``numpy.random.Generator``.
+        progress: None, or ``progress(done, total)`` after every step (see :func:`sample`).
 
     Returns:
         The :class:`Chains`; ``chains.step_size`` holds the final step sizes and
@@ -158,7 +183,9 @@ def run_chains(
     """
     kernel = mh_kernel(log_density, proposal, target_acceptance)
     state = mh.init(start, log_density, step_size=step_size)
-    return sample(kernel, state, burn_in=burn_in, n_keep=n_keep, thin=thin, rng=rng)
+    return sample(
+        kernel, state, burn_in=burn_in, n_keep=n_keep, thin=thin, rng=rng, progress=progress
+    )
 
 
 def stateless(log_density: Callable[[np.ndarray], np.ndarray]) -> mh.LogDensity:
