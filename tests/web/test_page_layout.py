@@ -140,6 +140,8 @@ def test_no_page_scrolls_sideways_the_answers_are_on_screen_and_none_is_chosen(
             hint = page.inner_text("#hint")
             if name == "phone":  # no arrow keys, space bar or Enter on a phone
                 assert not re.search(r"[←→↓]|space|Enter|Backspace|press", hint), (where, hint)
+                for label in page.locator("#controls button").all_inner_texts():
+                    assert not re.search(r"\((?:[←→↓\d]|Enter|Backspace|space|r|s)\)", label)
             else:
                 assert page.locator("#controls button.focus").count() == 0, where
                 page.keyboard.press("Enter")

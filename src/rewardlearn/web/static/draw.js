@@ -242,7 +242,8 @@ export function showOptions(query, stage, domain) {
   // Driver options share one fixed view that holds both cars in every frame of each.
   domainNotes(stage, domain);
   const count = query.options.length;
-  const row = element("div", {class: count > 2 ? "options compact" : count === 1 ? "options single" : "options"});
+  const size = count > 2 ? " compact" : count === 1 ? " single" : "";
+  const row = element("div", {class: `options${size}`});
   const view = domain.kind === "driver" ? driverView(domain, query.options, 180, 300) : null;
   const drawings = query.options.map((option, i) => {
     const card = element("figure", {class: "option", "data-option": i});
@@ -261,8 +262,15 @@ export function showOptions(query, stage, domain) {
 
 // ---------------------------------------------------------------- controls
 
+const KEY_NOTE = / \((?:[←→↓]|\d|Enter|Backspace|space|r|s)\)$/;
+
+export function keyLabel(text) {
+  // a button's words, without the "(key)" note on touch screens, which have no such key
+  return touchScreen() ? text.replace(KEY_NOTE, "") : text;
+}
+
 export function button(text, onClick, attributes = {}) {
-  const node = element("button", attributes, text);
+  const node = element("button", attributes, keyLabel(text));
   node.addEventListener("click", (event) => { node.blur(); onClick(event); });
   return node;
 }

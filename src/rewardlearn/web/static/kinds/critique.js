@@ -1,7 +1,8 @@
 // Critiques: steps of the robot's path marked bad, by click or by keyboard. Each step is
 // numbered on the drawing where the robot is at that step, and its button says the move.
-import {button, domainNotes, element, gridSvg, say, skipButton, svgElement, touchScreen}
-  from "../draw.js";
+import {
+  button, domainNotes, element, gridSvg, keyLabel, say, skipButton, svgElement, touchScreen,
+} from "../draw.js";
 
 export const prompt = "Mark the steps where the robot went wrong.";
 export const hint = () => (touchScreen()
@@ -89,7 +90,8 @@ export function render(query, stage, controls, {domain, send}) {
           class: "bad-outline", "data-cell": cell}));
       }
     }
-    submit.textContent = bad.size ? "Submit marks (Enter)" : "Nothing went wrong: submit (Enter)";
+    submit.textContent = keyLabel(bad.size ? "Submit marks (Enter)"
+      : "Nothing went wrong: submit (Enter)");
     drawing.show(cells.length - 1, cursor);
   };
   const toggle = (t) => {
