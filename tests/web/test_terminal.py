@@ -83,3 +83,17 @@ def test_ask_resumes_a_session_and_stops_cleanly(tmp_path):
     assert unknown.returncode == 2 and "no session" in unknown.stderr and not unknown.stdout
     bad = rewardlearn("serve", "--db", str(db), "--env", "driver", "--query", "estop")
     assert bad.returncode == 2 and "offers comparison, choice, ranking" in bad.stderr
+
+
+def test_ask_takes_u_to_undo_the_last_answer(tmp_path):
+    db = tmp_path / "s.db"
+    done = rewardlearn(
+        "ask", "--db", str(db), "--env", "driver", "--query", "comparison", "--queries", "2",
+        stdin="u\na\nu\nb\na\n",
+    )  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    assert "nothing to undo" in done.stdout and "undone: here is that question again" in done.stdout
+    assert "u undoes your last answer" in done.stdout
+    (token,) = SessionStore(db).sessions()
+    answers = [a for _, _, a in SessionStore(db).answers(token)]
+    assert answers == [{"choice": 0}, {"undo": True}, {"choice": 1}, {"choice": 0}]

@@ -113,11 +113,9 @@ def listening_port(host: str, port: int) -> int:
 
 
 def _load_study(path: Path):
+    from rewardlearn.humans.study import load_study
+
     existing_file(path, "--study")
-    try:
-        from rewardlearn.humans.study import load_study
-    except ImportError:
-        raise UsageError("--study: this version of rewardlearn cannot read study files") from None
     try:
         return load_study(path)
     except (ValueError, TypeError) as error:
@@ -129,16 +127,12 @@ def _load_study(path: Path):
 
 def serve(arguments: argparse.Namespace) -> int:
     """``rewardlearn serve``: the web page where people answer queries."""
-    import inspect
-
     from rewardlearn.humans import SessionManager
     from rewardlearn.web import serve as serve_page
 
     study = None
     if arguments.study is not None:  # the study's own settings replace the options
         study = _load_study(arguments.study)
-        if "study" not in inspect.signature(serve_page).parameters:
-            raise UsageError("--study: this version of the web app does not run studies")
         settings = dict(study.settings)
     else:
         settings = checked_settings(arguments, "serve")
@@ -150,14 +144,11 @@ def serve(arguments: argparse.Namespace) -> int:
         if arguments.host not in LOOPBACK:
             print(f"warning: listening on {arguments.host}, reachable from other machines")
         print(f"rewardlearn serve: {where} (sessions in {arguments.db}); Ctrl-C stops", flush=True)
-        extra = {}
         if study is not None:
             key = urllib.parse.quote(study.experimenter_key, safe="")
-            print(f"experimenter page: {where}experimenter?key={key}",
-                  flush=True)  # fmt: skip
-            extra["study"] = study
+            print(f"experimenter page: {where}experimenter?key={key}", flush=True)
         try:
-            serve_page(arguments.db, settings, host=arguments.host, port=port, **extra)
+            serve_page(arguments.db, settings, host=arguments.host, port=port, study=study)
         except SystemExit as stop:  # uvicorn exits when it cannot listen after all
             if stop.code not in (0, None):
                 raise UsageError(f"--port: could not listen on {arguments.host}:{port}") from None
@@ -176,7 +167,7 @@ def ask(arguments: argparse.Namespace) -> int:
 
 def _ask(arguments: argparse.Namespace, settings: dict) -> int:
     from rewardlearn.humans import SessionManager
-    from rewardlearn.humans.interactive import InvalidAnswerError
+    from rewardlearn.humans.interactive import InvalidAnswerError, NothingToUndoError
     from rewardlearn.humans.store import AlreadyAnsweredError
     from rewardlearn.humans.terminal import parse, render, render_estimate
 
@@ -198,6 +189,13 @@ def _ask(arguments: argparse.Namespace, settings: dict) -> int:
         except (EOFError, KeyboardInterrupt):
             print(f"\nStopped; every answer given is saved. Resume with: {resume}")
             return 0
+        if text.strip().lower() == "u":  # undo the last answer; that question comes again
+            try:
+                state = manager.undo(token, state["query"]["id"])
+                print("  undone: here is that question again\n")
+            except (NothingToUndoError, AlreadyAnsweredError) as error:
+                print(f"  nothing to undo: {error}")
+            continue
         try:
             answer = parse(text, state["query"], domain)
         except ValueError as error:

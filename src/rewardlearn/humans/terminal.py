@@ -39,11 +39,15 @@ HELP = _Help()
 def render(state: dict, domain) -> str:
     """The pending query of a session state as text (or the closing message)."""
     query = state["query"]
-    header = f"Question {state['answered'] + state['skipped'] + 1} of {state['total']}"
+    skipped = state["skipped"]
+    header = f"Question {state['answered'] + 1} of {state['total']}"
+    if skipped:
+        header += f" ({skipped} skipped)"
     if query is None:
         return "All questions are answered. Thank you!"
     kind = get_kind(query["kind"])
-    return "\n".join([header, *kind.render(query, domain), f"Type {kind.help}."])
+    undo = "; u undoes your last answer" if state.get("can_undo") else ""
+    return "\n".join([header, *kind.render(query, domain), f"Type {kind.help}{undo}."])
 
 
 def render_estimate(state: dict) -> str:
