@@ -1,4 +1,3 @@
-import numpy as np
 import pytest
 
 import rewardlearn as rl
@@ -14,22 +13,3 @@ def grid():
 def garnet():
     """A small random MDP with stochastic transitions."""
     return rl.envs.random_mdp(30, 4, 5, branching=3, gamma=0.9, rng=7)
-
-
-def bellman_residual(mdp, reward, V):
-    """||T V - V||_inf computed with dense arrays, independently of the planners."""
-    P = mdp.dense_transitions()
-    P[mdp.terminal] = 0.0
-    R = np.broadcast_to(reward if reward.ndim == 2 else reward[:, None], P.shape[:2])
-    Q = R + mdp.gamma * P @ V
-    return np.max(np.abs(Q.max(axis=1) - V))
-
-
-def dense_policy_values(mdp, policy, reward):
-    """V^pi by a dense linear solve, independently of the planners."""
-    P = mdp.dense_transitions()
-    P[mdp.terminal] = 0.0
-    R = np.broadcast_to(reward if reward.ndim == 2 else reward[:, None], P.shape[:2])
-    P_pi = np.einsum("sa,sap->sp", policy, P)
-    r_pi = (policy * R).sum(axis=1)
-    return np.linalg.solve(np.eye(mdp.n_states) - mdp.gamma * P_pi, r_pi)

@@ -3,7 +3,7 @@ import pytest
 from scipy.special import logsumexp
 
 import rewardlearn as rl
-from conftest import bellman_residual, dense_policy_values
+from dense_reference import bellman_residual, dense_policy_values
 from rewardlearn.envs import TabularMDP
 from rewardlearn.planning import (
     boltzmann_policy,

@@ -6,7 +6,7 @@ from hypothesis import strategies as st
 from scipy.special import logsumexp
 
 import rewardlearn as rl
-from conftest import bellman_residual, dense_policy_values
+from dense_reference import bellman_residual, dense_policy_values
 
 
 @st.composite
