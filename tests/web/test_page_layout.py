@@ -344,5 +344,6 @@ def test_the_estimate_has_an_axis_title_values_on_hover_and_plain_words(chromium
     aside = page.inner_text("aside")
     assert "Posterior" not in aside and "credible" not in aside
     assert "Right of 0: you want more" in aside and "95%" in aside
-    page.hover("#estimate g.estimate-row >> nth=0")
+    page.click("#estimate g.estimate-row >> nth=0")  # a tap shows the values too
+    assert page.inner_text("#estimate-detail") == titles[0]
     close(page)

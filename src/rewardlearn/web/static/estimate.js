@@ -22,6 +22,8 @@ export function drawEstimate(state, domain) {
   // Draws state.estimate (mean, low, high per feature) into svg#estimate.
   const svg = document.getElementById("estimate");
   svg.replaceChildren();
+  const detail = document.getElementById("estimate-detail");
+  if (detail) detail.textContent = "";  // a new estimate: old values would mislead
   const features = state.features;
   const labels = (domain && domain.feature_labels) || features;
   const colours = (domain && domain.feature_colours) || null;
@@ -61,6 +63,9 @@ export function drawEstimate(state, domain) {
       stroke: "#6fb8ae", "stroke-width": 8, "stroke-linecap": "round", class: "interval"}));
     row.appendChild(svgElement("circle", {cx: toX(mean), cy: y, r: 5.5, fill: "#1d2a30",
       class: "mean"}));
+    row.addEventListener("click", () => {  // touch screens have no hover: a tap tells
+      if (detail) detail.textContent = title.textContent;
+    });
     svg.appendChild(row);
   });
   for (const value of [-1, 0, 1]) {
