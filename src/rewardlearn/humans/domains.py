@@ -88,6 +88,8 @@ _GRID_TASK = (
     "answer: go by what you would want it to do."
 )
 _LANE_WIDTH = 0.17
+_SPEEDS = ((-0.05, "reversing"), (0.15, "almost stopped"), (0.5, "going slowly"),
+           (0.8, "at a steady speed"))  # fmt: skip
 
 
 class DriverDomain(_Offers):
@@ -129,11 +131,16 @@ class DriverDomain(_Offers):
 
     def text(self, index: int) -> str:
         """Where the robot car ends and how fast it goes, in words."""
-        return driver_text(self.states[index], other_car_states())
+        return _driver_text(self.states[index], other_car_states())
 
 
-def driver_text(states: np.ndarray, other: np.ndarray) -> str:
-    """A Driver trajectory ``(T, 4)`` in words: where it ends, its speed, near misses."""
+def _driver_text(states: np.ndarray, other: np.ndarray) -> str:
+    """A Driver trajectory in words: where it ends, its speed, near misses.
+
+    Args:
+        states: ``(T, 4)`` robot states (x, y, heading, speed).
+        other: ``(T, 2)`` positions of the other car.
+    """
     x, y, _, v = states[-1]
     lanes = abs(x) / _LANE_WIDTH
     side = "left" if x < 0 else "right"
@@ -144,16 +151,7 @@ def driver_text(states: np.ndarray, other: np.ndarray) -> str:
         where = f"ends off the road, {lanes:.1f} lanes to the {side}"
     if y < states[0, 1]:
         where += ", behind where it started"
-    if v < -0.05:
-        speed = "reversing"
-    elif v < 0.15:
-        speed = "almost stopped"
-    elif v < 0.5:
-        speed = "going slowly"
-    elif v < 0.8:
-        speed = "at a steady speed"
-    else:
-        speed = "going fast"
+    speed = next((words for limit, words in _SPEEDS if v < limit), "going fast")
     gap = np.min(np.hypot(states[:, 0] - other[:, 0], states[:, 1] - other[:, 1]))
     close = "; comes very close to the blue car" if gap < 0.15 else ""
     return f"{where}, {speed}{close}"
@@ -247,14 +245,20 @@ class GridDomain(_Offers):
 
     def text(self, index: int) -> str:
         """The path in words: its start (marked S on the page), its moves, its colours."""
-        return path_words(self.mdp, self.trajectories[index].states, self.colour_names)
+        return _path_words(self.mdp, self.trajectories[index].states, self.colour_names)
 
 
 _MOVES = {-1: "left", 1: "right", 0: "wait"}
 
 
-def path_words(mdp: TabularMDP, cells, colour_names) -> str:
-    """A path as its start cell, its moves and the colours it steps on, in words."""
+def _path_words(mdp: TabularMDP, cells, colour_names) -> str:
+    """A path as its start cell, its moves and the colours it steps on, in words.
+
+    Args:
+        mdp: The grid world.
+        cells: The path's cells, start first.
+        colour_names: The name of each feature's colour.
+    """
     cols = mdp.grid_shape[1]
     cells = np.asarray(cells).tolist()
     moves = []
