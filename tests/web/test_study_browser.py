@@ -98,3 +98,34 @@ def test_a_participant_runs_a_study_with_an_undo_and_the_experimenter_sees_it(
     expect(missing.locator("h2")).to_have_text(re.compile("not valid"))
     missing.click("text=Go to the start page")
     expect(missing.locator("#heading")).to_have_text("Teach a car to drive")
+
+
+@pytest.mark.parametrize("viewport", [(1280, 800), (390, 844)], ids=["desktop", "phone"])
+def test_study_pages_have_no_serious_accessibility_violations(
+    browser,  # noqa: F811 - the fixture
+    study_server,
+    viewport,
+):
+    from playwright.sync_api import expect
+    from test_accessibility import serious_violations
+
+    url, _, _ = study_server
+    width, height = viewport
+    page = browser.new_page(viewport={"width": width, "height": height})
+    page.goto(f"{url}/?PROLIFIC_PID=p")
+    expect(page.locator("#instructions")).to_be_visible()
+    found = {"start": serious_violations(page)}
+    page.check("#agree")
+    page.click("#start")
+    page.wait_for_selector("[data-answer='0']")
+    page.click("[data-answer='0']")
+    page.wait_for_selector("#undo")
+    found["session with undo"] = serious_violations(page)
+    page.goto(f"{url}/experimenter?key={KEY}")
+    page.locator("#sessions tbody button").first.click()
+    expect(page.locator("#detail")).to_be_visible()
+    found["experimenter"] = serious_violations(page)
+    assert page.evaluate("document.documentElement.scrollWidth <= window.innerWidth")
+    page.goto(f"{url}/s/not-a-session")
+    found["missing"] = serious_violations(page)
+    assert found == {name: [] for name in found}
