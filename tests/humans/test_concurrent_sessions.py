@@ -124,3 +124,24 @@ def test_two_processes_answering_one_session(tmp_path, seed):
         query_id: answer for query_id, _, answer in stored
     }
     assert all(len(entries) > 0 for entries, _ in reports), "one process answered everything"
+
+
+def test_an_answer_given_elsewhere_between_two_reads_adds_no_query_beyond_the_total(tmp_path):
+    db = tmp_path / "sessions.db"
+    first = SessionManager(db)
+    token = first.create(queries=2, seed=5, **SETTINGS)
+    first.answer(token, 0, {"choice": 0})  # query 1, the last, is now pending
+    second = SessionManager(db)
+    reads = second.store.answers
+
+    def answers_then_the_other_process_answers(*arguments, **keywords):
+        seen = reads(*arguments, **keywords)
+        if len(first.store.answers(token)) == 1:
+            first.answer(token, 1, {"choice": 1})  # just after this process read the answers
+        return seen
+
+    second.store.answers = answers_then_the_other_process_answers
+    second.state(token)
+    assert [query_id for query_id, _ in first.store.queries(token)] == [0, 1]
+    second.store.answers = reads
+    assert second.state(token)["done"] and first.state(token)["done"]

@@ -143,11 +143,11 @@ class SessionManager:
                 moves=settings.moves, rng=np.random.default_rng([settings.seed, 0]),
             )  # fmt: skip
             live = SessionProgress(settings, belief)
-        for query_id, record in self.store.queries(token, after=live.n_queries - 1):
-            live.n_queries = query_id + 1
-            if "pool_index" in record:
-                live.used.add(record["pool_index"])
-        for query_id, record, answer in self.store.answers(token, after=live.last_answered):
+        self._read_queries(token, live)
+        answers = self.store.answers(token, after=live.last_answered)
+        if answers and answers[-1][0] >= live.n_queries:  # added and answered meanwhile
+            self._read_queries(token, live)
+        for query_id, record, answer in answers:
             if answer == UNDO:
                 if not live.can_undo:
                     raise self.store.record_error(
@@ -164,9 +164,18 @@ class SessionManager:
             live.last_answered = query_id
         if live.redo is not None and live.n_queries > live.last_answered + 1:
             live.redo = None  # the undone query was asked again already
-        live.pending = self.store.next_query(token)
+        # the pending query of what was read, not of a later read: a query answered in
+        # between must not look like a session with nothing pending and answers to come
+        following = live.last_answered + 1
+        live.pending = following if following < live.n_queries else None
         self._live[token] = live
         return live
+
+    def _read_queries(self, token: str, live: SessionProgress) -> None:
+        for query_id, record in self.store.queries(token, after=live.n_queries - 1):
+            live.n_queries = query_id + 1
+            if "pool_index" in record:
+                live.used.add(record["pool_index"])
 
     # -- queries ----------------------------------------------------------------------------
 

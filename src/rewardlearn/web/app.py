@@ -220,6 +220,8 @@ def create_app(
         participant = body.get("participant")
         try:
             token = await _in_thread(manager.create, query=query, participant=participant)
+        except StoreError:
+            raise  # the store's fault, not the request's: answered by its handler
         except (ValueError, TypeError) as failure:
             return error(422, str(failure))
         return JSONResponse({"token": token, "url": f"/s/{token}"}, status_code=201)
