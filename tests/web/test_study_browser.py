@@ -75,7 +75,7 @@ def test_a_participant_runs_a_study_with_an_undo_and_the_experimenter_sees_it(
 
     experimenter = browser.new_page(viewport={"width": 1280, "height": 800})
     experimenter.goto(f"{url}/experimenter?key={KEY}")
-    expect(experimenter.locator("#summary")).to_have_text("1 sessions, 1 finished.")
+    expect(experimenter.locator("#summary")).to_have_text("1 session, 1 finished.")
     assert "key=" not in experimenter.url  # taken out of the address bar
     row = experimenter.locator("#sessions tbody tr").first
     expect(row).to_contain_text("participant-7")

@@ -58,8 +58,9 @@ async function load() {
     showError("");
     document.getElementById("heading").textContent = `Sessions of “${body.title}”`;
     const finished = body.sessions.filter((s) => s.done).length;
+    const count = body.sessions.length;
     document.getElementById("summary").textContent =
-      `${body.sessions.length} sessions, ${finished} finished.`;
+      `${count} session${count === 1 ? "" : "s"}, ${finished} finished.`;
     const tbody = document.querySelector("#sessions tbody");
     tbody.replaceChildren();
     for (const session of body.sessions) {

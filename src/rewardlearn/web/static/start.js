@@ -37,7 +37,7 @@ function showStudy(study, config) {
     document.getElementById("consent").hidden = false;
   }
   document.getElementById("config").textContent =
-    `${config.queries} questions: ${(LABELS[config.query] || config.query).toLowerCase()}.`;
+    `${config.queries} questions. ${LABELS[config.query] || config.query}.`;
 }
 
 async function load() {
