@@ -1,8 +1,9 @@
 """rewardlearn: learn what people want from how they behave and what they say.
 
 The subpackages are importable as attributes: ``envs``, ``planning``, ``data``, ``metrics``,
-``algorithms``, ``feedback``, ``inference``, ``teachers``, ``active``, ``humans``, ``teaching``
-and ``web`` (the browser front end, imported on first use). Importing rewardlearn loads numpy
+``algorithms``, ``feedback``, ``inference``, ``teachers``, ``active``, ``humans``, ``teaching``,
+``web`` (the browser front end) and ``rewards`` (neural reward models, needing torch), the
+last two imported on first use. Importing rewardlearn loads numpy
 and scipy only; plotting, the command line, the web app, gymnasium and torch load when first used.
 """
 
@@ -25,10 +26,10 @@ __version__ = "0.1.0"
 
 
 def __getattr__(name: str):
-    if name == "web":  # FastAPI is an optional extra: import the front end on first use
+    if name in ("web", "rewards"):  # optional extras (FastAPI; torch): import on first use
         import importlib
 
-        return importlib.import_module("rewardlearn.web")
+        return importlib.import_module(f"rewardlearn.{name}")
     raise AttributeError(f"module 'rewardlearn' has no attribute {name!r}")
 
 
@@ -44,6 +45,7 @@ __all__ = [
     "inference",
     "metrics",
     "planning",
+    "rewards",
     "teachers",
     "teaching",
     "web",

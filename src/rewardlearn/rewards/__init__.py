@@ -1,0 +1,30 @@
+"""Neural reward models and what trains and uses them: deep RL from human preferences.
+
+Reward networks on gymnasium spaces (``r(s)``, ``r(s, a)``, ``r(s, a, s')`` and the shaped
+AIRL form; Christiano et al. 2017; Fu et al. 2018), ensembles with their spread as
+uncertainty, saving and loading, fixed-length segments of rollouts, the comparison loss on
+segments (the feedback module's own likelihood), and env wrappers that hand an SB3 learner
+the learned reward. Needs PyTorch, gymnasium and stable-baselines3 (the ``deep`` extra);
+``import rewardlearn`` does not import this package until ``rewardlearn.rewards`` is used.
+"""
+
+from rewardlearn.rewards.ensemble import RewardEnsemble, make_ensemble
+from rewardlearn.rewards.networks import KINDS, RewardModel, RewardNet, ShapedRewardNet
+from rewardlearn.rewards.serialization import load_reward_model, save_reward_model
+from rewardlearn.rewards.spaces import RunningNormalizer, SpaceEncoder
+from rewardlearn.rewards.wrappers import LearnedRewardVecEnv, LearnedRewardWrapper
+
+__all__ = [
+    "KINDS",
+    "LearnedRewardVecEnv",
+    "LearnedRewardWrapper",
+    "RewardEnsemble",
+    "RewardModel",
+    "RewardNet",
+    "RunningNormalizer",
+    "ShapedRewardNet",
+    "SpaceEncoder",
+    "load_reward_model",
+    "make_ensemble",
+    "save_reward_model",
+]
