@@ -10,21 +10,45 @@ the learned reward. Needs PyTorch, gymnasium and stable-baselines3 (the ``deep``
 
 from rewardlearn.rewards.ensemble import RewardEnsemble, make_ensemble
 from rewardlearn.rewards.networks import KINDS, RewardModel, RewardNet, ShapedRewardNet
+from rewardlearn.rewards.preference import (
+    SegmentFeedback,
+    preference_log_likelihood,
+    segment_comparisons,
+    segment_returns,
+    train_reward_model,
+)
+from rewardlearn.rewards.segments import (
+    SCHEMA_VERSION,
+    Segments,
+    collect_segments,
+    load_segments,
+    save_segments,
+)
 from rewardlearn.rewards.serialization import load_reward_model, save_reward_model
 from rewardlearn.rewards.spaces import RunningNormalizer, SpaceEncoder
 from rewardlearn.rewards.wrappers import LearnedRewardVecEnv, LearnedRewardWrapper
 
 __all__ = [
     "KINDS",
+    "SCHEMA_VERSION",
     "LearnedRewardVecEnv",
     "LearnedRewardWrapper",
     "RewardEnsemble",
     "RewardModel",
     "RewardNet",
     "RunningNormalizer",
+    "SegmentFeedback",
+    "Segments",
     "ShapedRewardNet",
     "SpaceEncoder",
+    "collect_segments",
     "load_reward_model",
+    "load_segments",
     "make_ensemble",
+    "preference_log_likelihood",
     "save_reward_model",
+    "save_segments",
+    "segment_comparisons",
+    "segment_returns",
+    "train_reward_model",
 ]

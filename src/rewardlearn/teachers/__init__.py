@@ -8,5 +8,6 @@ where real people answer through the same interface.
 
 from rewardlearn.teachers.boltzmann import BoltzmannTeacher, PerfectTeacher
 from rewardlearn.teachers.bpref import BPrefAnswers, BPrefTeacher
+from rewardlearn.teachers.returns import ReturnsTeacher
 
-__all__ = ["BPrefAnswers", "BPrefTeacher", "BoltzmannTeacher", "PerfectTeacher"]
+__all__ = ["BPrefAnswers", "BPrefTeacher", "BoltzmannTeacher", "PerfectTeacher", "ReturnsTeacher"]

@@ -1,0 +1,256 @@
+"""Fixed-length segments of rollouts, the items a person compares (Christiano et al. 2017).
+
+A :class:`Segments` holds n pieces of T steps each: observations ``(n, T, *obs_shape)``,
+actions ``(n, T, *act_shape)``, next observations, ``dones`` ``(n, T)`` (the transition
+ended its episode by termination), ``valid`` ``(n, T)`` (False for the absorbing steps that
+pad a segment whose episode ended before T steps; they carry no reward) and the true
+rewards ``(n, T)`` where known. Padding keeps every segment T steps long while its return
+still tells how long the agent lasted: in CartPole every living step earns 1, so segments
+cut only from inside episodes would all have the same true return.
+
+Segments are saved as Parquet through pyarrow: an open, columnar format that pandas, polars
+and Hugging Face ``datasets`` read directly, with no heavier dependency than pyarrow. Each
+row is one segment, each array field a list column of its flattened values; the file's
+metadata holds the shapes, dtypes and :data:`SCHEMA_VERSION`.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from rewardlearn._validation import as_rng, check_positive_int
+
+__all__ = ["SCHEMA_VERSION", "Segments", "collect_segments", "load_segments", "save_segments"]
+
+SCHEMA_VERSION = 1
+_ARRAYS = ("obs", "acts", "next_obs", "dones", "valid", "true_rewards")
+
+
+@dataclass(frozen=True, eq=False)
+class Segments:
+    """n fixed-length pieces of rollouts.
+
+    Args:
+        obs: ``(n, T, *obs_shape)`` observations.
+        acts: ``(n, T, *act_shape)`` actions.
+        next_obs: ``(n, T, *obs_shape)`` observations after each action.
+        dones: ``(n, T)`` whether each transition terminated its episode.
+        true_rewards: ``(n, T)`` the environment's rewards, or None if unknown.
+        valid: ``(n, T)`` False for padding after the episode ended (None: all True).
+
+    Raises:
+        ValueError: If the fields disagree in n or T, or next_obs and obs in shape.
+    """
+
+    obs: np.ndarray
+    acts: np.ndarray
+    next_obs: np.ndarray
+    dones: np.ndarray
+    true_rewards: np.ndarray | None = None
+    valid: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        obs = np.asarray(self.obs)
+        if obs.ndim < 2:
+            raise ValueError(f"obs: expected shape (n, T, ...), got {obs.shape}")
+        n, T = obs.shape[:2]
+        fields = {
+            "obs": obs,
+            "acts": np.asarray(self.acts),
+            "next_obs": np.asarray(self.next_obs),
+            "dones": np.asarray(self.dones, dtype=bool),
+            "valid": np.ones((n, T), bool) if self.valid is None else np.asarray(self.valid, bool),
+        }
+        if self.true_rewards is not None:
+            fields["true_rewards"] = np.asarray(self.true_rewards, dtype=float)
+        for name, value in fields.items():
+            if value.ndim < 2 or value.shape[:2] != (n, T):
+                raise ValueError(
+                    f"{name}: expected {n} segments of {T} steps (shape ({n}, {T}, ...)), "
+                    f"got shape {value.shape}"
+                )
+            if name in ("dones", "valid", "true_rewards") and value.ndim != 2:
+                raise ValueError(f"{name}: expected shape ({n}, {T}), got {value.shape}")
+        if fields["next_obs"].shape != obs.shape:
+            raise ValueError(
+                f"next_obs: expected the shape of obs {obs.shape}, got {fields['next_obs'].shape}"
+            )
+        for name, value in fields.items():
+            object.__setattr__(self, name, value)
+
+    def __len__(self) -> int:
+        return self.obs.shape[0]
+
+    @property
+    def length(self) -> int:
+        """Steps per segment T."""
+        return self.obs.shape[1]
+
+    def true_returns(self) -> np.ndarray:
+        """``(n,)`` summed true rewards of the valid steps."""
+        if self.true_rewards is None:
+            raise ValueError("true_rewards: these segments have no true rewards")
+        return (self.true_rewards * self.valid).sum(axis=1)
+
+    def subset(self, indices) -> Segments:
+        """The segments at ``indices`` (an integer array or slice)."""
+        return Segments(
+            self.obs[indices],
+            self.acts[indices],
+            self.next_obs[indices],
+            self.dones[indices],
+            None if self.true_rewards is None else self.true_rewards[indices],
+            self.valid[indices],
+        )
+
+    @staticmethod
+    def concatenate(parts) -> Segments:
+        """The segments of several :class:`Segments` of equal length and shapes, in order."""
+        parts = list(parts)
+        if not parts or not all(isinstance(p, Segments) for p in parts):
+            raise ValueError("parts: expected a non-empty sequence of Segments")
+        known = all(p.true_rewards is not None for p in parts)
+        return Segments(
+            *(np.concatenate([getattr(p, name) for p in parts]) for name in _ARRAYS[:4]),
+            true_rewards=np.concatenate([p.true_rewards for p in parts]) if known else None,
+            valid=np.concatenate([p.valid for p in parts]),
+        )
+
+
+def _act(policy, obs):
+    if hasattr(policy, "predict"):
+        action = policy.predict(obs, deterministic=False)
+        return action[0] if isinstance(action, tuple) else action
+    return policy(obs)
+
+
+def _episode(env, policy, seed) -> tuple[list, bool]:
+    obs, _ = env.reset(seed=seed)
+    steps = []
+    while True:
+        action = _act(policy, obs)
+        next_obs, reward, terminated, truncated, _ = env.step(action)
+        steps.append((obs, np.asarray(action), next_obs, bool(terminated), float(reward)))
+        obs = next_obs
+        if terminated or truncated:
+            return steps, bool(terminated)
+
+
+def _window(steps, start: int, length: int):
+    """One segment's arrays from ``steps[start:start+length]``, padded by absorbing steps."""
+    piece = steps[start : start + length]
+    last_act, last_next = piece[-1][1], piece[-1][2]
+    pad = length - len(piece)
+    obs = [s[0] for s in piece] + [last_next] * pad
+    acts = [s[1] for s in piece] + [last_act] * pad
+    next_obs = [s[2] for s in piece] + [last_next] * pad
+    dones = [s[3] for s in piece] + [True] * pad
+    rewards = [s[4] for s in piece] + [0.0] * pad
+    valid = [True] * len(piece) + [False] * pad
+    return obs, acts, next_obs, dones, rewards, valid
+
+
+def collect_segments(
+    env, policy, n_segments: int, length: int, *, rng=None, max_episodes: int = 10_000
+) -> Segments:
+    """Roll ``policy`` out in ``env`` and cut the episodes into segments of ``length`` steps.
+
+    Each episode is cut into consecutive windows from a random offset; a window that runs
+    past a termination is padded with absorbing steps (``valid`` False, true reward 0), one
+    that runs past a time-limit truncation is dropped unless the episode is shorter than
+    ``length``.
+
+    Args:
+        env: A gymnasium env (SB3 VecEnvs are not supported: pass one of their envs).
+        policy: An SB3 model or policy (anything with ``predict(obs)``) or a callable
+            ``obs -> action``.
+        n_segments: Number of segments n.
+        length: Steps per segment T.
+        rng: Seed or generator of the episode seeds and the offsets.
+        max_episodes: Give up (ValueError) after this many episodes.
+
+    Returns:
+        :class:`Segments` with true rewards.
+    """
+    import gymnasium as gym
+
+    if not isinstance(env, gym.Env):
+        raise TypeError(f"env: expected a gymnasium Env, got {type(env).__name__}")
+    if not (hasattr(policy, "predict") or callable(policy)):
+        raise TypeError(
+            f"policy: expected an object with predict(obs) or a callable, got {policy!r}"
+        )
+    n_segments = check_positive_int(n_segments, "n_segments")
+    length = check_positive_int(length, "length")
+    max_episodes = check_positive_int(max_episodes, "max_episodes")
+    generator = as_rng(rng)
+    columns: list[list] = [[] for _ in range(6)]
+    for _ in range(max_episodes):
+        steps, terminated = _episode(env, policy, int(generator.integers(2**31 - 1)))
+        n_steps = len(steps)
+        offset = int(generator.integers(length)) if n_steps > length else 0
+        last_start = n_steps - 1 if terminated or n_steps <= length else n_steps - length
+        for start in range(min(offset, last_start), last_start + 1, length):
+            for column, values in zip(columns, _window(steps, start, length), strict=True):
+                column.append(values)
+            if len(columns[0]) == n_segments:
+                obs, acts, next_obs, dones, rewards, valid = (np.asarray(c) for c in columns)
+                return Segments(obs, acts, next_obs, dones, rewards, valid)
+    raise ValueError(
+        f"max_episodes: {max_episodes} episodes gave {len(columns[0])} of {n_segments} segments"
+    )
+
+
+def save_segments(segments: Segments, path) -> Path:
+    """Write ``segments`` to the Parquet file ``path``; returns the path."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    if not isinstance(segments, Segments):
+        raise TypeError(f"segments: expected Segments, got {type(segments).__name__}")
+    if not isinstance(path, (str, Path)):
+        raise TypeError(f"path: expected a str or Path, got {type(path).__name__}")
+    n = len(segments)
+    columns, meta = {}, {"schema_version": SCHEMA_VERSION, "n": n, "length": segments.length}
+    for name in _ARRAYS:
+        value = getattr(segments, name)
+        if value is None:
+            continue
+        meta[name] = {"shape": list(value.shape[1:]), "dtype": value.dtype.str}
+        flat = value.reshape(n, -1)
+        width = flat.shape[1]
+        columns[name] = pa.FixedSizeListArray.from_arrays(pa.array(flat.ravel()), width)
+    table = pa.table(columns).replace_schema_metadata({"rewardlearn.segments": json.dumps(meta)})
+    pq.write_table(table, path)
+    return Path(path)
+
+
+def load_segments(path) -> Segments:
+    """The :class:`Segments` :func:`save_segments` wrote to ``path``."""
+    import pyarrow.parquet as pq
+
+    if not isinstance(path, (str, Path)):
+        raise TypeError(f"path: expected a str or Path, got {type(path).__name__}")
+    table = pq.read_table(path)
+    raw = (table.schema.metadata or {}).get(b"rewardlearn.segments")
+    if raw is None:
+        raise ValueError(f"path: {path} is not a segments file (no rewardlearn.segments metadata)")
+    meta = json.loads(raw)
+    if meta.get("schema_version") != SCHEMA_VERSION:
+        raise ValueError(
+            f"path: schema version {meta.get('schema_version')!r}, expected {SCHEMA_VERSION}"
+        )
+    n = meta["n"]
+    fields = {}
+    for name in _ARRAYS:
+        if name not in meta:
+            fields[name] = None
+            continue
+        column = table.column(name).combine_chunks()
+        values = column.flatten().to_numpy(zero_copy_only=False)
+        fields[name] = values.astype(np.dtype(meta[name]["dtype"])).reshape(n, *meta[name]["shape"])
+    return Segments(**fields)
