@@ -15,6 +15,7 @@ from rewardlearn.algorithms import (
     MaxEntIRL,
     MaxMarginPlanning,
     NeuralBehavioralCloning,
+    PreferenceRL,
     SampleMaxEntIRL,
 )
 from rewardlearn.testing import check_estimator
@@ -58,6 +59,21 @@ def sample_maxent():
     return SampleMaxEntIRL(features, n_iter=2, random_state=0), lambda: (env, demos)
 
 
+def preference_rl():
+    estimator = PreferenceRL(
+        n_labels=6,
+        segment_length=5,
+        ensemble_size=2,
+        total_timesteps=64,
+        n_rounds=2,
+        n_envs=2,
+        reward_epochs=2,
+        learner_kwargs={"n_steps": 16, "batch_size": 32, "n_epochs": 1},
+        random_state=0,
+    )
+    return estimator, lambda: ("CartPole-v1",)
+
+
 CASES = {
     Apprenticeship: tabular(lambda: Apprenticeship(max_iter=5, random_state=0)),
     BehavioralCloning: tabular(lambda: BehavioralCloning(smoothing=0.5)),
@@ -70,6 +86,7 @@ CASES = {
     NeuralBehavioralCloning: cartpole(
         lambda: NeuralBehavioralCloning(hidden=(8,), epochs=2, random_state=0)
     ),
+    PreferenceRL: preference_rl,
     SampleMaxEntIRL: sample_maxent,
 }
 

@@ -14,6 +14,7 @@ from rewardlearn.algorithms.lp_irl import LPIRL
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
 from rewardlearn.algorithms.mmp import MaxMarginPlanning
 from rewardlearn.algorithms.neural_bc import NeuralBehavioralCloning
+from rewardlearn.algorithms.preference_rl import PreferenceRL
 from rewardlearn.algorithms.sample_maxent import SampleMaxEntIRL
 
 __all__ = [
@@ -27,6 +28,7 @@ __all__ = [
     "MaxEntObjective",
     "MaxMarginPlanning",
     "NeuralBehavioralCloning",
+    "PreferenceRL",
     "SampleMaxEntIRL",
     "maxent_log_likelihood",
 ]
