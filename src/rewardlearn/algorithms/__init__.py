@@ -5,11 +5,13 @@ returning ``self``, and learned attributes with a trailing underscore (``reward_
 ``weights_``, ``policy_``).
 """
 
+from rewardlearn.algorithms.airl import AIRL
 from rewardlearn.algorithms.apprenticeship import Apprenticeship
 from rewardlearn.algorithms.bc import BehavioralCloning
 from rewardlearn.algorithms.birl import BayesianIRL
 from rewardlearn.algorithms.dagger import DAgger
 from rewardlearn.algorithms.deep_maxent import DeepMaxEntIRL
+from rewardlearn.algorithms.gail import GAIL
 from rewardlearn.algorithms.lp_irl import LPIRL
 from rewardlearn.algorithms.maxent import MaxEntIRL, MaxEntObjective, maxent_log_likelihood
 from rewardlearn.algorithms.mmp import MaxMarginPlanning
@@ -18,6 +20,8 @@ from rewardlearn.algorithms.preference_rl import PreferenceRL
 from rewardlearn.algorithms.sample_maxent import SampleMaxEntIRL
 
 __all__ = [
+    "AIRL",
+    "GAIL",
     "LPIRL",
     "Apprenticeship",
     "BayesianIRL",
