@@ -6,6 +6,8 @@ import pytest
 
 import rewardlearn as rl
 from rewardlearn.algorithms import (
+    AIRL,
+    GAIL,
     LPIRL,
     Apprenticeship,
     BayesianIRL,
@@ -74,12 +76,24 @@ def preference_rl():
     return estimator, lambda: ("CartPole-v1",)
 
 
+ADVERSARIAL = {
+    "learner_kwargs": {"n_steps": 16, "batch_size": 32, "n_epochs": 1},
+    "total_timesteps": 64,
+    "n_envs": 2,
+    "demo_batch_size": 16,
+    "hidden": (8,),
+    "random_state": 0,
+}
+
+
 CASES = {
+    AIRL: cartpole(lambda: AIRL(potential_hidden=(8,), **ADVERSARIAL)),
     Apprenticeship: tabular(lambda: Apprenticeship(max_iter=5, random_state=0)),
     BehavioralCloning: tabular(lambda: BehavioralCloning(smoothing=0.5)),
     BayesianIRL: tabular(lambda: BayesianIRL(n_samples=40, burn_in=10, random_state=0)),
     DAgger: dagger,
     DeepMaxEntIRL: tabular(lambda: DeepMaxEntIRL(hidden=(8,), max_iter=5, random_state=0)),
+    GAIL: cartpole(lambda: GAIL(**ADVERSARIAL)),
     LPIRL: tabular(lambda: LPIRL()),
     MaxEntIRL: tabular(lambda: MaxEntIRL(max_iter=5)),
     MaxMarginPlanning: tabular(lambda: MaxMarginPlanning(max_iter=5)),
