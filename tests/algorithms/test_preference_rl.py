@@ -1,0 +1,128 @@
+"""Deep RL from human preferences on CartPole against PPO on the true reward."""
+
+import time
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+
+from rewardlearn.algorithms import PreferenceRL
+from rewardlearn.algorithms._preference_loop import labels_per_round
+from rewardlearn.rewards import RewardEnsemble, SegmentFeedback
+from rewardlearn.teachers import ReturnsTeacher
+
+# tuned PPO settings for CartPole (rl-baselines3-zoo), shared by both learners
+PPO_SETTINGS = {
+    "n_steps": 32,
+    "batch_size": 256,
+    "gae_lambda": 0.8,
+    "gamma": 0.98,
+    "n_epochs": 20,
+    "learning_rate": 1e-3,
+    "ent_coef": 0.0,
+}
+
+
+@pytest.fixture(autouse=True)
+def one_torch_thread():
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+def true_return(model) -> float:
+    env = Monitor(gym.make("CartPole-v1"))
+    mean, _ = evaluate_policy(model, env, n_eval_episodes=10, deterministic=True)
+    return float(mean)
+
+
+def test_preferences_reach_ninety_percent_of_ppo_on_the_true_reward():
+    start = time.perf_counter()
+    learned = PreferenceRL(
+        n_labels=150,
+        n_rounds=5,
+        segment_length=25,
+        ensemble_size=3,
+        total_timesteps=20_000,
+        n_envs=8,
+        learner_kwargs=PPO_SETTINGS,
+        random_state=0,
+    ).fit("CartPole-v1")
+    preference_seconds = time.perf_counter() - start
+    # the baseline gets as many environment steps, segment collection included
+    start = time.perf_counter()
+    baseline = PPO(
+        "MlpPolicy", make_vec_env("CartPole-v1", n_envs=8, seed=0), seed=0, **PPO_SETTINGS
+    ).learn(learned.env_steps_)
+    baseline_seconds = time.perf_counter() - start
+    ours, theirs = true_return(learned.policy_), true_return(baseline)
+    print(
+        f"preference RL {ours:.1f} ({learned.env_steps_} steps, {preference_seconds:.1f} s), "
+        f"PPO on the true reward {theirs:.1f} ({baseline_seconds:.1f} s), "
+        f"returns by round {learned.history_}"
+    )
+    assert ours >= 0.9 * theirs
+    assert len(learned.labels_) == 150 and isinstance(learned.labels_, SegmentFeedback)
+    assert isinstance(learned.reward_, RewardEnsemble) and len(learned.reward_) == 3
+    assert learned.history_.shape == (5,) and learned.history_[-1] > learned.history_[0]
+
+
+@pytest.mark.parametrize("selection", ["random", "mutual_information", "disagreement"])
+def test_every_query_selection_runs(selection):
+    learned = PreferenceRL(
+        n_labels=8,
+        n_rounds=2,
+        segment_length=5,
+        ensemble_size=2,
+        total_timesteps=64,
+        n_envs=2,
+        reward_epochs=2,
+        query_selection=selection,
+        learner_kwargs={"n_steps": 16, "batch_size": 32, "n_epochs": 1},
+        random_state=0,
+    ).fit(gym.make("CartPole-v1"), teacher=ReturnsTeacher(beta=None))
+    assert len(learned.labels_) == 8
+    answers = learned.labels_.feedback
+    returns = learned.segments_.true_returns()[learned.labels_.indices]
+    np.testing.assert_array_equal(answers.options[..., 0], returns)
+    better = returns[:, 0] != returns[:, 1]
+    np.testing.assert_array_equal(answers.chosen[better], np.argmax(returns, axis=1)[better])
+
+
+def test_label_schedules():
+    assert labels_per_round(10, 4, "constant").tolist() == [3, 3, 2, 2]
+    decreasing = labels_per_round(100, 4, "decreasing")
+    assert decreasing.sum() == 100 and np.all(np.diff(decreasing) < 0)
+    assert labels_per_round(10, 2, [3, 1]).tolist() == [8, 2]  # 7.5 and 2.5, ties to the first
+    with pytest.raises(ValueError, match="label_schedule"):
+        labels_per_round(10, 2, "sometimes")
+    with pytest.raises(ValueError, match="label_schedule"):
+        labels_per_round(10, 2, [1, 2, 3])
+
+
+@pytest.mark.parametrize(
+    ("setting", "value"),
+    [
+        ("query_selection", "greedy"),
+        ("learner", "trpo"),
+        ("comparison_model", "logit"),
+        ("reward_kind", "sas"),
+        ("n_labels", 0),
+    ],
+)
+def test_bad_settings_are_named(setting, value):
+    with pytest.raises((ValueError, TypeError), match=setting):
+        PreferenceRL(**{setting: value}).fit("CartPole-v1")
+
+
+def test_bad_envs_and_teachers_are_refused():
+    with pytest.raises(TypeError, match="env"):
+        PreferenceRL().fit(3)
+    with pytest.raises(TypeError, match="teacher"):
+        PreferenceRL(n_labels=2, total_timesteps=8).fit("CartPole-v1", teacher="person")
