@@ -156,3 +156,18 @@ def test_importing_rewardlearn_after_gymnasium_registers_and_stays_light():
         "print(type(env.unwrapped).__name__, 'torch' in sys.modules)"
     )
     assert out == "TabularEnv False"
+
+
+def test_the_plugin_entry_point_registers_as_gymnasium_before_1_0_would():
+    # gymnasium 1.x reads no entry points; older releases load this one under its namespace
+    out = _run(
+        "from importlib.metadata import entry_points\n"
+        "import gymnasium\n"
+        "from gymnasium.envs.registration import namespace\n"
+        "(plugin,) = [p for p in entry_points(group='gymnasium.envs') if p.name == 'rewardlearn']\n"
+        "with namespace(plugin.name):\n"
+        "    plugin.load()()\n"
+        "print(sorted(k for k in gymnasium.registry if k.startswith('rewardlearn/'))[0])\n"
+        "print(type(gymnasium.make('rewardlearn/Driver-v0').unwrapped).__name__)\n"
+    )
+    assert out.splitlines() == ["rewardlearn/Driver-v0", "DriverEnv"]
