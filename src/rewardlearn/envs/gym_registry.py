@@ -10,10 +10,12 @@ reward) and the Driver task of Sadigh et al. (RSS 2017) as ``rewardlearn/Driver-
 
     env = gymnasium.make("rewardlearn/FeatureGrid-8x8-v0")
 
-``import rewardlearn`` registers them too when gymnasium is already imported, and
+``import rewardlearn`` registers them too when gymnasium is already imported (it does not
+import gymnasium itself, to stay light), and
 ``gymnasium.make("rewardlearn.envs.gym_registry:rewardlearn/Driver-v0")`` works with no
-import at all. Gymnasium 1.x reads no plugin entry points, so there is no registration
-without one of these imports. Worlds registered later with
+import at all, in subprocesses too. Gymnasium before 1.0 registers them on its own import
+through the ``gymnasium.envs`` entry point in ``pyproject.toml``; gymnasium 1.x reads no
+plugin entry points, so there it takes one of these imports. Worlds registered later with
 :func:`rewardlearn.envs.register` join with another call of :func:`register_gym_envs`.
 """
 
@@ -68,7 +70,8 @@ def make_tabular_env(
     ``R(s, a) = w* . phi(s, a)`` for the planted weights ``w*`` (``mdp.true_weights``).
     Finite-horizon worlds are truncated at their horizon; discounted ones, which have none,
     after :func:`discount_horizon` steps, past which rewards weigh under 1% of the first.
-    The world itself is ``env.mdp``; train with the world's ``gamma`` as the discount.
+    The world itself is ``env.mdp``; train with the world's ``gamma`` as the discount. The
+    coloured grids follow the IRL literature (Abbeel & Ng 2004; Levine et al. 2011).
 
     Args:
         name: A name of :func:`rewardlearn.envs.registered`, e.g. ``"FeatureGrid-8x8-v0"``.
