@@ -126,3 +126,22 @@ def test_bad_envs_and_teachers_are_refused():
         PreferenceRL().fit(3)
     with pytest.raises(TypeError, match="teacher"):
         PreferenceRL(n_labels=2, total_timesteps=8).fit("CartPole-v1", teacher="person")
+
+
+def test_segments_can_come_from_the_learners_own_episodes():
+    learned = PreferenceRL(
+        n_labels=8,
+        n_rounds=2,
+        segment_length=5,
+        ensemble_size=2,
+        total_timesteps=256,
+        n_envs=2,
+        reward_epochs=2,
+        segment_source="training",
+        label_schedule="constant",
+        learner_kwargs={"n_steps": 64, "batch_size": 64, "n_epochs": 1},
+        random_state=0,
+    ).fit("CartPole-v1")
+    first_round = learned.env_steps_ - 256  # only the first round rolls out for segments
+    assert 0 < first_round <= 16 * 5
+    assert len(learned.labels_) == 8

@@ -95,3 +95,24 @@ def test_wrappers_refuse_what_they_cannot_wrap(cartpole):
         LearnedRewardVecEnv(gym.make("CartPole-v1"), model)
     with pytest.raises(ValueError, match="gamma"):
         LearnedRewardVecEnv(make_vec_env("CartPole-v1", n_envs=1), model, gamma=2.0)
+
+
+def test_recorded_episodes_cut_into_segments(cartpole):
+    from rewardlearn.rewards import segments_from_episodes
+
+    model = RewardNet(cartpole.observation_space, cartpole.action_space, seed=0)
+    venv = LearnedRewardVecEnv(
+        make_vec_env("CartPole-v1", n_envs=2, seed=0), model, record_episodes=True
+    )
+    venv.reset()
+    for _ in range(60):
+        venv.step(np.array([0, 0]))  # always left: episodes of about ten steps
+    episodes = venv.pop_episodes()
+    assert episodes and all(terminated for _, terminated in episodes)
+    assert venv.pop_episodes() == []
+    steps, _ = episodes[0]
+    np.testing.assert_array_equal(steps[1][0], steps[0][2])  # obs follows next_obs
+    segments = segments_from_episodes(episodes, 4, 20, rng=0)
+    assert segments.obs.shape == (4, 20, 4)
+    np.testing.assert_array_equal(segments.true_returns(), segments.valid.sum(axis=1))
+    assert segments_from_episodes([], 4, 20) is None

@@ -9,13 +9,24 @@ from stable_baselines3.common.env_util import make_vec_env
 from rewardlearn.algorithms._preference_loop import ask_teacher, select_pairs
 from rewardlearn.rewards.ensemble import make_ensemble
 from rewardlearn.rewards.preference import SegmentFeedback, train_reward_model
-from rewardlearn.rewards.segments import Segments, collect_segments
+from rewardlearn.rewards.segments import Segments, collect_segments, segments_from_episodes
 from rewardlearn.rewards.wrappers import LearnedRewardVecEnv
 from rewardlearn.teachers.returns import ReturnsTeacher
 
 
 def _seed(rng) -> int:
     return int(rng.integers(2**31 - 1))
+
+
+def _round_return(earlier: list, now: list) -> float:
+    """Mean true return (Monitor's ``"r"``) of the episodes finished since ``earlier``.
+
+    Falls back to all episodes in SB3's buffer when none finished in the round, and NaN
+    when there are none at all.
+    """
+    new = [info for info in now if not any(info is old for old in earlier)]
+    episodes = [info["r"] for info in (new or now)]
+    return float(np.mean(episodes)) if episodes else float("nan")
 
 
 def run_preference_rl(env_id: str, teacher, settings: dict, learner_kwargs: dict, rng) -> dict:
@@ -38,7 +49,12 @@ def run_preference_rl(env_id: str, teacher, settings: dict, learner_kwargs: dict
         hidden=settings["reward_hidden"],
     )
     venv = make_vec_env(env_id, n_envs=settings["n_envs"], seed=_seed(rng))
-    wrapped = LearnedRewardVecEnv(venv, reward, normalize_reward=settings["normalize_reward"])
+    wrapped = LearnedRewardVecEnv(
+        venv,
+        reward,
+        normalize_reward=settings["normalize_reward"],
+        record_episodes=settings["segment_source"] == "training",
+    )
     policy = settings["learner"]("MlpPolicy", wrapped, seed=_seed(rng), verbose=0, **learner_kwargs)
     n_rounds = settings["n_rounds"]
     steps = np.diff(np.linspace(0, settings["total_timesteps"], n_rounds + 1).round()).astype(int)
@@ -50,10 +66,16 @@ def run_preference_rl(env_id: str, teacher, settings: dict, learner_kwargs: dict
         n_asked = int(settings["labels"][round_index])
         if n_asked:
             n_segments = settings["segments_per_round"] or max(16, 4 * n_asked)
-            fresh = collect_segments(
-                probe, policy, n_segments, settings["segment_length"], rng=_seed(rng)
-            )
-            env_steps += int(fresh.valid.sum())
+            fresh = None
+            if settings["segment_source"] == "training":  # the learner's last round's episodes
+                fresh = segments_from_episodes(
+                    wrapped.pop_episodes(), n_segments, settings["segment_length"], rng=_seed(rng)
+                )
+            if fresh is None or len(fresh) < 2:
+                fresh = collect_segments(
+                    probe, policy, n_segments, settings["segment_length"], rng=_seed(rng)
+                )
+                env_steps += int(fresh.valid.sum())
             pool = n_asked * settings["candidates_per_query"]
             pairs = select_pairs(reward, fresh, n_asked, pool, settings["query_selection"], rng)
             answered = ask_teacher(
@@ -77,11 +99,12 @@ def run_preference_rl(env_id: str, teacher, settings: dict, learner_kwargs: dict
             losses.append(float(np.mean([member[-1] for member in history_losses])))
         else:
             losses.append(losses[-1] if losses else np.nan)
+        earlier = list(policy.ep_info_buffer or [])
         if steps[round_index]:
+            wrapped.pop_episodes()  # segments come from the episodes of this round only
             policy.learn(int(steps[round_index]), reset_num_timesteps=round_index == 0)
             env_steps += int(steps[round_index])
-        episodes = [info["r"] for info in policy.ep_info_buffer]
-        history.append(float(np.mean(episodes)) if episodes else np.nan)
+        history.append(_round_return(earlier, list(policy.ep_info_buffer or [])))
     return {
         "reward_": reward,
         "policy_": policy,

@@ -58,8 +58,12 @@ class PreferenceRL(EstimatorMixin):
         n_rounds: Rounds of (segments, labels, reward training, policy training).
         label_schedule: ``"constant"``, ``"decreasing"`` or ``n_rounds`` fractions.
         candidates_per_query: Random candidate pairs scored per pair asked.
-        segments_per_round: Segments collected from the policy each round (None: four
-            per label of the round, at least 16).
+        segments_per_round: Segments drawn each round (None: four per label of the
+            round, at least 16).
+        segment_source: ``"fresh"``: each round rolls the current policy out for its
+            segments (steps counted in ``env_steps_``); ``"training"``: segments are cut
+            from the learner's episodes of the previous round, at no extra steps (fresh
+            rollouts only in the first round).
         teacher_beta: Rationality of the default teacher.
         comparison_model: ``"bradley_terry"`` or ``"thurstone"``, the learner's likelihood.
         reward_kind: ``"state"``, ``"state_action"`` or ``"transition"``.
@@ -76,8 +80,11 @@ class PreferenceRL(EstimatorMixin):
         policy_: The trained SB3 model.
         labels_: :class:`rewardlearn.rewards.SegmentFeedback` of all answers.
         segments_: The :class:`rewardlearn.rewards.Segments` the labels index.
-        history_: ``(n_rounds,)`` mean true return of the learner's episodes in each round.
-        env_steps_: Environment steps taken (policy training plus segment collection).
+        history_: ``(n_rounds,)`` mean true return of the learner's training episodes that
+            ended in each round (the environment's own reward, which the learner never
+            sees; SB3's buffer of recent episodes where none ended in a round).
+        env_steps_: Environment steps taken: policy training plus the rollouts made for
+            segments.
         reward_losses_: ``(n_rounds,)`` final mean reward-training loss of each round.
     """
 
@@ -95,6 +102,7 @@ class PreferenceRL(EstimatorMixin):
         label_schedule="decreasing",
         candidates_per_query: int = 4,
         segments_per_round: int | None = None,
+        segment_source: str = "fresh",
         teacher_beta: float = 1.0,
         comparison_model: str = "bradley_terry",
         reward_kind: str = "state",
@@ -117,6 +125,7 @@ class PreferenceRL(EstimatorMixin):
         self.label_schedule = label_schedule
         self.candidates_per_query = candidates_per_query
         self.segments_per_round = segments_per_round
+        self.segment_source = segment_source
         self.teacher_beta = teacher_beta
         self.comparison_model = comparison_model
         self.reward_kind = reward_kind
@@ -153,6 +162,9 @@ class PreferenceRL(EstimatorMixin):
                 self.comparison_model, "comparison_model", COMPARISON_MODELS
             ),
             "reward_kind": check_choice(self.reward_kind, "reward_kind", KINDS),
+            "segment_source": check_choice(
+                self.segment_source, "segment_source", ("fresh", "training")
+            ),
             "learner": _learner_class(self.learner),
         }
         names = ("random", *ACQUISITIONS)

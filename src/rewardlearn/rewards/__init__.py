@@ -23,6 +23,7 @@ from rewardlearn.rewards.segments import (
     collect_segments,
     load_segments,
     save_segments,
+    segments_from_episodes,
 )
 from rewardlearn.rewards.serialization import load_reward_model, save_reward_model
 from rewardlearn.rewards.spaces import RunningNormalizer, SpaceEncoder
@@ -50,5 +51,6 @@ __all__ = [
     "save_segments",
     "segment_comparisons",
     "segment_returns",
+    "segments_from_episodes",
     "train_reward_model",
 ]

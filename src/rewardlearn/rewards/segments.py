@@ -24,7 +24,14 @@ import numpy as np
 
 from rewardlearn._validation import as_rng, check_positive_int
 
-__all__ = ["SCHEMA_VERSION", "Segments", "collect_segments", "load_segments", "save_segments"]
+__all__ = [
+    "SCHEMA_VERSION",
+    "Segments",
+    "collect_segments",
+    "load_segments",
+    "save_segments",
+    "segments_from_episodes",
+]
 
 SCHEMA_VERSION = 1
 _ARRAYS = ("obs", "acts", "next_obs", "dones", "valid", "true_rewards")
@@ -154,6 +161,20 @@ def _window(steps, start: int, length: int):
     return obs, acts, next_obs, dones, rewards, valid
 
 
+def _windows(steps: list, terminated: bool, length: int, generator):
+    """Consecutive windows of one episode from a random offset, as :func:`_window` arrays."""
+    n_steps = len(steps)
+    offset = int(generator.integers(length)) if n_steps > length else 0
+    last_start = n_steps - 1 if terminated or n_steps <= length else n_steps - length
+    for start in range(min(offset, last_start), last_start + 1, length):
+        yield _window(steps, start, length)
+
+
+def _stack(windows: list) -> Segments:
+    obs, acts, next_obs, dones, rewards, valid = (np.asarray(c) for c in zip(*windows, strict=True))
+    return Segments(obs, acts, next_obs, dones, rewards, valid)
+
+
 def collect_segments(
     env, policy, n_segments: int, length: int, *, rng=None, max_episodes: int = 10_000
 ) -> Segments:
@@ -165,7 +186,10 @@ def collect_segments(
     ``length``.
 
     Args:
-        env: A gymnasium env (SB3 VecEnvs are not supported: pass one of their envs).
+        env: A gymnasium env (SB3 VecEnvs are not supported: pass one of their envs, or
+            record a VecEnv's episodes with
+            :class:`~rewardlearn.rewards.wrappers.LearnedRewardVecEnv` and cut them with
+            :func:`segments_from_episodes`).
         policy: An SB3 model or policy (anything with ``predict(obs)``) or a callable
             ``obs -> action``.
         n_segments: Number of segments n.
@@ -188,21 +212,46 @@ def collect_segments(
     length = check_positive_int(length, "length")
     max_episodes = check_positive_int(max_episodes, "max_episodes")
     generator = as_rng(rng)
-    columns: list[list] = [[] for _ in range(6)]
+    windows: list = []
     for _ in range(max_episodes):
         steps, terminated = _episode(env, policy, int(generator.integers(2**31 - 1)))
-        n_steps = len(steps)
-        offset = int(generator.integers(length)) if n_steps > length else 0
-        last_start = n_steps - 1 if terminated or n_steps <= length else n_steps - length
-        for start in range(min(offset, last_start), last_start + 1, length):
-            for column, values in zip(columns, _window(steps, start, length), strict=True):
-                column.append(values)
-            if len(columns[0]) == n_segments:
-                obs, acts, next_obs, dones, rewards, valid = (np.asarray(c) for c in columns)
-                return Segments(obs, acts, next_obs, dones, rewards, valid)
+        for window in _windows(steps, terminated, length, generator):
+            windows.append(window)
+            if len(windows) == n_segments:
+                return _stack(windows)
     raise ValueError(
-        f"max_episodes: {max_episodes} episodes gave {len(columns[0])} of {n_segments} segments"
+        f"max_episodes: {max_episodes} episodes gave {len(windows)} of {n_segments} segments"
     )
+
+
+def segments_from_episodes(episodes, n_segments: int, length: int, *, rng=None) -> Segments | None:
+    """Up to ``n_segments`` segments drawn at random from recorded episodes.
+
+    Args:
+        episodes: ``(steps, terminated)`` pairs, each step ``(obs, action, next_obs,
+            terminated, true_reward)`` (what ``LearnedRewardVecEnv(record_episodes=True)``
+            keeps).
+        n_segments: Most segments to return.
+        length: Steps per segment T.
+        rng: Seed or generator of the offsets and the draw.
+
+    Returns:
+        :class:`Segments` (fewer than ``n_segments`` when the episodes hold fewer windows),
+        or None when they hold none.
+    """
+    n_segments = check_positive_int(n_segments, "n_segments")
+    length = check_positive_int(length, "length")
+    generator = as_rng(rng)
+    windows = [
+        window
+        for steps, terminated in episodes
+        if steps
+        for window in _windows(steps, terminated, length, generator)
+    ]
+    if not windows:
+        return None
+    chosen = generator.permutation(len(windows))[:n_segments]
+    return _stack([windows[i] for i in sorted(chosen)])
 
 
 def save_segments(segments: Segments, path) -> Path:

@@ -75,6 +75,9 @@ class LearnedRewardVecEnv(VecEnvWrapper):
             its discounted return.
         gamma: Discount of that return.
         epsilon: Added to the variance before the square root.
+        record_episodes: Keep every finished episode's transitions (with the true
+            rewards) for :meth:`pop_episodes`, so segments can be cut from the learner's own
+            rollouts without extra environment steps.
 
     ``infos[i]["true_reward"]`` holds env i's own reward. The next observation of an
     episode that ended is SB3's ``infos[i]["terminal_observation"]``; ``dones`` given to the
@@ -89,6 +92,7 @@ class LearnedRewardVecEnv(VecEnvWrapper):
         normalize_reward: bool = False,
         gamma: float = 0.99,
         epsilon: float = 1e-8,
+        record_episodes: bool = False,
     ) -> None:
         if not isinstance(venv, VecEnv):
             raise TypeError(f"venv: expected an SB3 VecEnv, got {type(venv).__name__}")
@@ -105,12 +109,40 @@ class LearnedRewardVecEnv(VecEnvWrapper):
         self._return_mean = 0.0
         self._return_var = 1.0
         self._return_count = 1e-4
+        self.record_episodes = bool(record_episodes)
+        self._episodes: list[tuple[list, bool]] = []
+        self._current: list[list] = [[] for _ in range(self.num_envs)]
+
+    def pop_episodes(self) -> list[tuple[list, bool]]:
+        """The episodes finished since the last call, as ``(steps, terminated)`` pairs.
+
+        Each step is ``(obs, action, next_obs, terminated, true_reward)``; episodes still
+        running are kept for later.
+        """
+        episodes, self._episodes = self._episodes, []
+        return episodes
+
+    def _record(self, next_obs, terminated, true_rewards, dones) -> None:
+        for i in range(self.num_envs):
+            self._current[i].append(
+                (
+                    np.array(self._last_obs[i], copy=True),
+                    np.array(self._actions[i], copy=True),
+                    np.array(next_obs[i], copy=True),
+                    bool(terminated[i]),
+                    float(true_rewards[i]),
+                )
+            )
+            if dones[i]:
+                self._episodes.append((self._current[i], bool(terminated[i])))
+                self._current[i] = []
 
     def reset(self):
         """Reset every env."""
         obs = self.venv.reset()
         self._last_obs = obs
         self._returns = np.zeros(self.num_envs)
+        self._current = [[] for _ in range(self.num_envs)]
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -142,6 +174,8 @@ class LearnedRewardVecEnv(VecEnvWrapper):
         rewards = self.reward_model.predict(self._last_obs, self._actions, next_obs, terminated)
         for i, info in enumerate(infos):
             info["true_reward"] = float(true_rewards[i])
+        if self.record_episodes:
+            self._record(next_obs, terminated, true_rewards, dones)
         if self.normalize_reward:
             self._returns = self._returns * self.gamma + rewards
             self._update_return_statistics(self._returns)
