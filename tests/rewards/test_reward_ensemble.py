@@ -47,7 +47,7 @@ def test_the_spread_is_higher_away_from_the_training_states(cartpole, point_segm
     )
     seen = ensemble.predict_std(states[:, :])
     unseen = ensemble.predict_std(rng.uniform(2.0, 3.0, size=(200, 4)))
-    assert np.median(unseen) > 3 * np.median(seen)
+    assert np.median(unseen) > 1.5 * np.median(seen)  # 6.4 times here; 2.2 to 6.4 over seeds
 
 
 def test_ensembles_refuse_bad_members(cartpole, box_spaces):

@@ -42,6 +42,10 @@ def _check_hidden(hidden) -> tuple[int, ...]:
 
 def mlp(n_inputs: int, hidden: Sequence[int], n_outputs: int = 1) -> nn.Sequential:
     """An MLP with ReLU hidden layers and a linear output layer."""
+    for name, value in (("n_inputs", n_inputs), ("n_outputs", n_outputs)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+            raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+    hidden = _check_hidden(hidden)
     layers: list[nn.Module] = []
     width = n_inputs
     for size in hidden:

@@ -257,6 +257,8 @@ def train_reward_model(
     for name, value in (("lr", lr), ("weight_decay", weight_decay)):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
             raise ValueError(f"{name}: expected a non-negative number, got {value!r}")
+    if not isinstance(bootstrap, (bool, np.bool_)):
+        raise TypeError(f"bootstrap: expected True or False, got {bootstrap!r}")
     generator = as_rng(rng)
     members = list(model.members) if isinstance(model, RewardEnsemble) else [model]
     m = len(labels)

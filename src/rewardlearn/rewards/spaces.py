@@ -60,6 +60,11 @@ class RunningNormalizer(nn.Module):
     """
 
     def __init__(self, size: int, *, epsilon: float = 1e-8, clip: float = 10.0) -> None:
+        if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
+            raise ValueError(f"size: expected a positive integer, got {size!r}")
+        for name, value in (("epsilon", epsilon), ("clip", clip)):
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+                raise ValueError(f"{name}: expected a positive number, got {value!r}")
         super().__init__()
         self.epsilon = epsilon
         self.clip = clip
