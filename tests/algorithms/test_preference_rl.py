@@ -145,3 +145,21 @@ def test_segments_can_come_from_the_learners_own_episodes():
     first_round = learned.env_steps_ - 256  # only the first round rolls out for segments
     assert 0 < first_round <= 16 * 5
     assert len(learned.labels_) == 8
+
+
+def test_an_off_policy_learner_on_box_actions():
+    learned = PreferenceRL(
+        learner="sac",
+        n_labels=6,
+        n_rounds=2,
+        segment_length=10,
+        ensemble_size=2,
+        total_timesteps=200,
+        n_envs=1,
+        reward_epochs=2,
+        reward_kind="state_action",
+        learner_kwargs={"learning_starts": 50, "buffer_size": 1000},
+        random_state=0,
+    ).fit("Pendulum-v1")
+    assert learned.segments_.acts.shape[2:] == (1,)
+    assert np.isfinite(learned.reward_losses_).all()
