@@ -14,6 +14,12 @@ the expert's policy (sec. 5). ``g`` is the reward recovered up to shaping: with
 ``state_only=True`` it depends on the state alone, the form the paper shows to be
 disentangled from the dynamics and to transfer (sec. 5, Theorem 5.1). Needs PyTorch,
 gymnasium and stable-baselines3 (the ``deep`` extra).
+
+Unlike GAIL's ``-log(1 - D)``, ``f - log pi`` is negative where the learner is unlike the
+expert, so in a task that ends an episode on failure (CartPole) ending early pays until the
+learner is close to the expert, and ``g`` learned there may not train a fresh learner; the
+paper's transfer tasks have fixed horizons. Treating the end of an episode as an absorbing
+state with a learned reward (Kostrikov et al. 2019, sec. 4.2) is not implemented here.
 """
 
 from __future__ import annotations

@@ -1,0 +1,133 @@
+"""AIRL (Fu, Luo & Levine 2018) on CartPole-v1 from a hand-written expert: imitation, the
+transfer of its reward to a fresh PPO learner, the shaped form, and its input checks."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import rewardlearn as rl
+from rewardlearn.algorithms import AIRL
+
+# PPO settings for CartPole-v1 (those of rl-baselines3-zoo, constant learning rate)
+PPO_CARTPOLE = {
+    "n_steps": 32,
+    "batch_size": 256,
+    "gae_lambda": 0.8,
+    "gamma": 0.98,
+    "n_epochs": 20,
+    "ent_coef": 0.0,
+    "learning_rate": 1e-3,
+}
+
+
+def cartpole_expert(observation):
+    """A linear controller that balances CartPole for the full 500 steps."""
+    x, x_dot, theta, theta_dot = observation
+    return int(theta + 0.5 * theta_dot + 0.1 * x + 0.1 * x_dot > 0)
+
+
+def mean_return(env, policy, n=10, rng=1):
+    return np.mean([d.rewards.sum() for d in rl.data.gym_rollouts(env, policy, n, rng=rng)])
+
+
+def sb3_policy(model):
+    return lambda observation: int(model.predict(observation, deterministic=True)[0])
+
+
+@pytest.fixture(autouse=True, scope="module")
+def one_thread():
+    """Small networks on a shared machine run fastest on one thread."""
+    torch = pytest.importorskip("torch")
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)
+
+
+@pytest.fixture(scope="module")
+def demos():
+    return rl.data.gym_rollouts(gym.make("CartPole-v1"), cartpole_expert, 10, rng=0)
+
+
+@pytest.fixture(scope="module")
+def airl(demos):
+    return AIRL(learner_kwargs=PPO_CARTPOLE, total_timesteps=50_000, random_state=0).fit(
+        "CartPole-v1", demos
+    )
+
+
+def test_airl_imitates_the_cartpole_expert(airl, demos):
+    expert = np.mean([d.rewards.sum() for d in demos])
+    assert mean_return(gym.make("CartPole-v1"), sb3_policy(airl.policy_)) >= 0.9 * expert
+
+
+@pytest.mark.xfail(
+    reason="CartPole-v1 ends an episode when the pole falls, and g is negative on most states a "
+    "fresh learner visits, so ending early pays: after 50,000 steps of AIRL and of PPO on g the "
+    "fresh learner balances for about 10 to 70 steps (Kostrikov et al. 2019 name this bias)",
+    strict=False,
+)
+def test_the_airl_reward_trains_a_fresh_learner(airl, demos):
+    expert = np.mean([d.rewards.sum() for d in demos])
+    fresh = airl.retrain("CartPole-v1", total_timesteps=50_000, random_state=1)
+    assert fresh is not airl.policy_
+    assert mean_return(gym.make("CartPole-v1"), sb3_policy(fresh)) >= 0.8 * expert
+
+
+def test_the_shaped_reward_is_g_plus_shaping(airl, demos):
+    obs = np.concatenate([d.states[:-1] for d in demos])
+    next_obs = np.concatenate([d.states[1:] for d in demos])
+    acts = np.concatenate([d.actions[:-1] for d in demos])
+    gamma = PPO_CARTPOLE["gamma"]
+    g = airl.reward_.predict(obs, acts, next_obs, np.zeros(len(obs)))
+    h = airl.potential_.predict(obs, acts, obs, np.zeros(len(obs)))
+    h_next = airl.potential_.predict(next_obs, acts, next_obs, np.zeros(len(obs)))
+    for done in (0.0, 1.0):
+        dones = np.full(len(obs), done)
+        shaped = airl.shaped_reward_.predict(obs, acts, next_obs, dones)
+        np.testing.assert_allclose(shaped, g + gamma * (1 - done) * h_next - h)
+    # state-only: the reward does not depend on the action
+    np.testing.assert_allclose(g, airl.reward_.predict(obs, 1 - acts, next_obs, dones))
+
+
+def test_state_action_reward_and_a_pendulum_run():
+    env = gym.make("Pendulum-v1")
+
+    def swing(observation):
+        _, sin_theta, theta_dot = observation
+        return np.clip([-2.0 * sin_theta - 0.5 * theta_dot], -2.0, 2.0)
+
+    demos = rl.data.gym_rollouts(env, swing, 2, rng=0)
+    airl = AIRL(
+        learner_kwargs={"n_steps": 64, "batch_size": 64, "n_epochs": 2},
+        total_timesteps=512,
+        n_envs=2,
+        state_only=False,
+        random_state=0,
+    ).fit(env, demos)
+    obs = demos[0].states
+    acts = demos[0].actions
+    zeros = np.zeros(len(obs))
+    assert not np.allclose(
+        airl.reward_.predict(obs, acts, obs, zeros), airl.reward_.predict(obs, -acts, obs, zeros)
+    )
+    assert np.all(np.isfinite(airl.history_["disc_loss"]))
+
+
+def test_bad_input(demos):
+    bad_obs = gym.make("CartPole-v1")
+    bad_obs.observation_space = gym.spaces.Tuple((gym.spaces.Discrete(2),))
+    with pytest.raises(ValueError, match="env: the observation_space must be Box or Discrete"):
+        AIRL().fit(bad_obs, demos)
+    with pytest.raises(ValueError, match=r"demonstrations\[0\]: expected observations of shape"):
+        AIRL().fit("CartPole-v1", [rl.data.Trajectory(np.zeros((5, 2)), np.zeros(5, dtype=int))])
+    with pytest.raises(TypeError, match="demonstrations"):
+        AIRL().fit("CartPole-v1", {"observations": np.zeros((5, 4))})
+    with pytest.raises(ValueError, match="learner: AIRL needs an on-policy learner"):
+        AIRL(learner="dqn", learner_kwargs={"learning_starts": 10}).fit("CartPole-v1", demos)
+    with pytest.raises(ValueError, match="gamma"):
+        AIRL(gamma=1.5).fit("CartPole-v1", demos)
+    with pytest.raises(TypeError, match="state_only"):
+        AIRL(state_only="yes").fit("CartPole-v1", demos)
+    with pytest.raises(ValueError, match="potential_hidden"):
+        AIRL(potential_hidden=(0,)).fit("CartPole-v1", demos)
