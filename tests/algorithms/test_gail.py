@@ -85,6 +85,29 @@ def test_gail_relabels_an_off_policy_learner(demos):
     assert len(gail.history_["disc_loss"]) == 3
 
 
+def test_gail_relabels_sac_with_unscaled_actions():
+    env = gym.make("Pendulum-v1")
+
+    def swing(observation):
+        _, sin_theta, theta_dot = observation
+        return np.clip([-2.0 * sin_theta - 0.5 * theta_dot], -2.0, 2.0)
+
+    demos = rl.data.gym_rollouts(env, swing, 2, rng=0)
+    gail = GAIL(
+        learner="sac",
+        learner_kwargs={"learning_starts": 50, "buffer_size": 1000},
+        total_timesteps=300,
+        n_envs=1,
+        round_timesteps=100,
+        random_state=0,
+    ).fit(env, demos)
+    buffer, n = gail.policy_.replay_buffer, gail.policy_.replay_buffer.pos
+    actions = gail.policy_.policy.unscale_action(buffer.actions[:n, 0])  # the env's actions
+    obs, next_obs = buffer.observations[:n, 0], buffer.next_observations[:n, 0]
+    expected = gail.reward_.predict(obs, actions, next_obs, np.zeros(n))
+    np.testing.assert_allclose(buffer.rewards[:n, 0], expected, rtol=1e-5)
+
+
 class DictObservations(gym.Env):
     observation_space = gym.spaces.Dict({"x": gym.spaces.Box(-1, 1, (2,))})
     action_space = gym.spaces.Discrete(2)
