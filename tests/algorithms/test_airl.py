@@ -51,9 +51,15 @@ def demos():
 
 @pytest.fixture(scope="module")
 def airl(demos):
-    return AIRL(learner_kwargs=PPO_CARTPOLE, total_timesteps=50_000, random_state=0).fit(
-        "CartPole-v1", demos
+    # -log(1 - D): with the paper's log D - log(1 - D) the learner is paid to let the pole fall
+    # while its states are unlike the expert's (CartPole-v1 ends the episode there)
+    airl = AIRL(
+        learner_kwargs=PPO_CARTPOLE,
+        total_timesteps=50_000,
+        policy_reward="softplus",
+        random_state=0,
     )
+    return airl.fit("CartPole-v1", demos)
 
 
 def test_airl_imitates_the_cartpole_expert(airl, demos):
@@ -61,12 +67,6 @@ def test_airl_imitates_the_cartpole_expert(airl, demos):
     assert mean_return(gym.make("CartPole-v1"), sb3_policy(airl.policy_)) >= 0.9 * expert
 
 
-@pytest.mark.xfail(
-    reason="CartPole-v1 ends an episode when the pole falls, and g is negative on most states a "
-    "fresh learner visits, so ending early pays: after 50,000 steps of AIRL and of PPO on g the "
-    "fresh learner balances for about 10 to 70 steps (Kostrikov et al. 2019 name this bias)",
-    strict=False,
-)
 def test_the_airl_reward_trains_a_fresh_learner(airl, demos):
     expert = np.mean([d.rewards.sum() for d in demos])
     fresh = airl.retrain("CartPole-v1", total_timesteps=50_000, random_state=1)
@@ -78,16 +78,15 @@ def test_the_shaped_reward_is_g_plus_shaping(airl, demos):
     obs = np.concatenate([d.states[:-1] for d in demos])
     next_obs = np.concatenate([d.states[1:] for d in demos])
     acts = np.concatenate([d.actions[:-1] for d in demos])
+    ones, zeros = np.ones(len(obs)), np.zeros(len(obs))
     gamma = PPO_CARTPOLE["gamma"]
-    g = airl.reward_.predict(obs, acts, next_obs, np.zeros(len(obs)))
-    h = airl.potential_.predict(obs, acts, obs, np.zeros(len(obs)))
-    h_next = airl.potential_.predict(next_obs, acts, next_obs, np.zeros(len(obs)))
-    for done in (0.0, 1.0):
-        dones = np.full(len(obs), done)
-        shaped = airl.shaped_reward_.predict(obs, acts, next_obs, dones)
-        np.testing.assert_allclose(shaped, g + gamma * (1 - done) * h_next - h)
+    f = airl.shaped_reward_.predict
+    g = airl.reward_.predict(obs, acts, next_obs, zeros)
+    h = g - f(obs, acts, next_obs, ones)  # f = g(s) - h(s) at the end of an episode
+    h_next = airl.reward_.predict(next_obs, acts, next_obs, zeros) - f(next_obs, acts, obs, ones)
+    np.testing.assert_allclose(f(obs, acts, next_obs, zeros), g + gamma * h_next - h, atol=1e-4)
     # state-only: the reward does not depend on the action
-    np.testing.assert_allclose(g, airl.reward_.predict(obs, 1 - acts, next_obs, dones))
+    np.testing.assert_allclose(g, airl.reward_.predict(obs, 1 - acts, next_obs, zeros))
 
 
 def test_state_action_reward_and_a_pendulum_run():
@@ -127,6 +126,8 @@ def test_bad_input(demos):
         AIRL(learner="dqn", learner_kwargs={"learning_starts": 10}).fit("CartPole-v1", demos)
     with pytest.raises(ValueError, match="gamma"):
         AIRL(gamma=1.5).fit("CartPole-v1", demos)
+    with pytest.raises(ValueError, match="policy_reward"):
+        AIRL(policy_reward="log").fit("CartPole-v1", demos)
     with pytest.raises(TypeError, match="state_only"):
         AIRL(state_only="yes").fit("CartPole-v1", demos)
     with pytest.raises(ValueError, match="potential_hidden"):

@@ -6,8 +6,10 @@ the discriminator gives (Ho & Ermon 2016; Fu, Luo & Levine 2018; Finn et al. 201
 The rewards reach the learner through a VecEnv wrapper that replaces the environment's
 reward with the discriminator's, one batched call per step, so on-policy learners (PPO, A2C)
 collect their rollouts themselves; off-policy learners (SAC, TD3, DQN) also have their replay
-buffer relabelled with the current reward after every discriminator update. PyTorch,
-gymnasium and stable-baselines3 (the ``deep`` extra) are imported when first used.
+buffer relabelled with the current reward after every discriminator update. The networks
+are those of :mod:`rewardlearn.rewards`, and a learned reward trains a fresh learner through
+its ``LearnedRewardVecEnv``. PyTorch, gymnasium and stable-baselines3 (the ``deep`` extra)
+are imported when first used.
 """
 
 from __future__ import annotations
@@ -109,59 +111,27 @@ def _modules():
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.vec_env import VecEnvWrapper
 
-    from rewardlearn.algorithms.deep_maxent import mlp
+    from rewardlearn.rewards import RewardModel, RewardNet, ShapedRewardNet
 
-    class TransitionNet(torch.nn.Module):
-        """An MLP of the standardised observation (and one-hot or raw action): ``(n,)`` out."""
-
-        def __init__(self, mean, scale, n_actions, action_width, hidden, *, use_action, seed):
-            super().__init__()
-            self.register_buffer("mean", torch.as_tensor(mean))
-            self.register_buffer("scale", torch.as_tensor(scale))
-            self.n_actions, self.use_action = n_actions, use_action
-            width = len(mean) + (action_width if use_action else 0)
-            self.net = mlp(width, hidden, 1, seed=seed)
-
-        def features(self, obs, acts):
-            x = (obs.reshape(len(obs), -1).to(torch.float64) - self.mean) / self.scale
-            if not self.use_action:
-                return x
-            if self.n_actions is not None:
-                a = torch.nn.functional.one_hot(acts.reshape(-1).long(), self.n_actions)
-            else:
-                a = acts.reshape(len(acts), -1)
-            return torch.cat([x, a.to(torch.float64)], dim=1)
-
-        def forward(self, obs, acts, next_obs=None, dones=None):
-            return self.net(self.features(obs, acts)).squeeze(-1)
-
-        def predict(self, obs, acts, next_obs, dones) -> np.ndarray:
-            """The reward ``(n,)`` of ``n`` transitions given as numpy arrays."""
-            tensors = [torch.as_tensor(np.asarray(v)) for v in (obs, acts, next_obs, dones)]
-            with torch.no_grad():
-                return self(*tensors).numpy()
-
-    class ShapedNet(TransitionNet):
-        """``f(s, a, s') = g(s[, a]) + gamma (1 - done) h(s') - h(s)`` (Fu et al. 2018, eq. 4)."""
-
-        def __init__(self, base, potential, gamma):
-            torch.nn.Module.__init__(self)
-            self.base, self.potential, self.gamma = base, potential, float(gamma)
-
-        def forward(self, obs, acts, next_obs, dones):
-            h, h_next = self.potential(obs, acts), self.potential(next_obs, acts)
-            keep = 1.0 - dones.reshape(-1).to(torch.float64)
-            return self.base(obs, acts) + self.gamma * keep * h_next - h
-
-    class SoftplusNet(TransitionNet):
-        """``-log(1 - D) = softplus(logit)`` of a discriminator's logit (Ho & Ermon 2016)."""
+    class SoftplusReward(RewardModel):
+        """``-log(1 - D) = softplus(d(s, a))`` of a discriminator logit ``d`` (Ho & Ermon 2016)."""
 
         def __init__(self, logit):
-            torch.nn.Module.__init__(self)
-            self.logit = logit
+            super().__init__()
+            self.logit, self.uses_action = logit, logit.uses_action
 
-        def forward(self, obs, acts, next_obs=None, dones=None):
-            return torch.nn.functional.softplus(self.logit(obs, acts))
+        def forward(self, obs, acts=None, next_obs=None, dones=None):
+            return torch.nn.functional.softplus(self.logit(obs, acts, next_obs, dones))
+
+    class BaseReward(RewardModel):
+        """The unshaped reward ``g(s[, a])`` of a ``ShapedRewardNet`` (Fu et al. 2018)."""
+
+        def __init__(self, shaped):
+            super().__init__()
+            self.shaped, self.uses_action = shaped, shaped.uses_action
+
+        def forward(self, obs, acts=None, next_obs=None, dones=None):
+            return self.shaped.base_reward(obs, acts)
 
     class RewardVecEnv(VecEnvWrapper):
         """Replaces the rewards by ``reward_fn(obs, acts, next_obs, dones)``, batched per step.
@@ -218,7 +188,8 @@ def _modules():
             if len(self.wrapper.buffer) * self.wrapper.num_envs >= self.every:
                 self.round_fn()
 
-    return torch, sb3, TransitionNet, ShapedNet, SoftplusNet, RewardVecEnv, RoundCallback
+    nets = (RewardNet, ShapedRewardNet, SoftplusReward, BaseReward)
+    return torch, sb3, nets, RewardVecEnv, RoundCallback
 
 
 def make_learner(learner, venv, seed: int, learner_kwargs):
@@ -299,7 +270,7 @@ class AdversarialEstimator(EstimatorMixin):
         rng = as_rng(self.random_state, "random_state")
         env = make_env(env)
         expert = transitions(demonstrations, env)
-        torch, _, _, _, _, RewardVecEnv, RoundCallback = _modules()
+        torch, _, _, RewardVecEnv, RoundCallback = _modules()
         seed = int(rng.integers(2**31 - 1))
         wrapper = RewardVecEnv(vec_env(env, s["n_envs"], seed), self._policy_reward)
         self.policy_ = make_learner(self.learner, wrapper, seed, self.learner_kwargs)
@@ -317,14 +288,14 @@ class AdversarialEstimator(EstimatorMixin):
                 e = rng.integers(len(expert["obs"]), size=s["demo_batch_size"])
                 p = rng.integers(len(policy["obs"]), size=s["demo_batch_size"])
                 batch = {k: np.concatenate([expert[k][e], policy[k][p]]) for k in expert}
-                labels = torch.cat([torch.ones(len(e)), torch.zeros(len(p))]).double()
-                logits = self._logits(batch)
+                labels = torch.cat([torch.ones(len(e)), torch.zeros(len(p))])
+                logits = self._logits(batch).float()
                 loss = torch.nn.functional.binary_cross_entropy_with_logits(logits, labels)
                 optimiser.zero_grad()
                 loss.backward()
                 optimiser.step()
                 losses.append(loss.item())
-                right.append(((logits.detach() > 0).double() == labels).double().mean().item())
+                right.append(((logits.detach() > 0).float() == labels).float().mean().item())
             if not on_policy:
                 self._relabel()
             history["timesteps"].append(self.policy_.num_timesteps)
@@ -380,7 +351,9 @@ class AdversarialEstimator(EstimatorMixin):
         total_timesteps = check_positive_int(total_timesteps, "total_timesteps")
         seed = int(as_rng(random_state, "random_state").integers(2**31 - 1))
         env = make_env(env)
-        wrapper = _modules()[5](vec_env(env, self.n_envs, seed), self.reward_.predict, record=False)
+        from rewardlearn.rewards import LearnedRewardVecEnv
+
+        wrapper = LearnedRewardVecEnv(vec_env(env, self.n_envs, seed), self.reward_)
         kwargs = self.learner_kwargs if learner_kwargs is None else learner_kwargs
         model = make_learner(self.learner if learner is None else learner, wrapper, seed, kwargs)
         return model.learn(total_timesteps)

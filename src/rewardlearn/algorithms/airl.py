@@ -30,12 +30,15 @@ import numpy as np
 
 from rewardlearn._validation import (
     check_bool,
+    check_choice,
     check_positive_ints,
     check_unit_interval,
 )
 from rewardlearn.algorithms._adversarial import AdversarialEstimator, _modules
 
 __all__ = ["AIRL"]
+
+POLICY_REWARDS = ("logit", "softplus")
 
 
 class AIRL(AdversarialEstimator):
@@ -54,6 +57,10 @@ class AIRL(AdversarialEstimator):
         potential_hidden: Hidden layer widths of the shaping potential ``h``.
         gamma: Discount of the shaping term; by default the learner's.
         state_only: Whether ``g`` depends on the state alone (``g(s)``) or on ``(s, a)``.
+        policy_reward: What the learner maximises: ``"logit"``, ``log D - log(1 - D) =
+            f - log pi`` (the paper's, a reverse-KL match of occupancies; Ghasemipour et al.
+            2019), or ``"softplus"``, ``-log(1 - D)`` (GAIL's, a Jensen-Shannon match),
+            which is positive and so does not make ending an episode early pay.
         disc_lr: Adam learning rate of ``g`` and ``h``.
         n_disc_updates_per_round: Discriminator minibatch steps per round.
         demo_batch_size: Expert transitions per minibatch (and as many of the learner's).
@@ -64,7 +71,6 @@ class AIRL(AdversarialEstimator):
             ``predict(obs, acts, next_obs, dones)`` gives ``(n,)`` for numpy arrays
             ``(n, d)``, ``(n,)`` or ``(n, k)``, ``(n, d)``, ``(n,)``.
         shaped_reward_: ``f(s, a, s')``, the same kind of module.
-        potential_: ``h(s)``, the same kind of module (actions ignored).
         policy_: The trained stable-baselines3 model.
         history_: ``timesteps``, ``disc_loss``, ``disc_accuracy`` and ``true_return`` (the
             mean environment return of the episodes finished in the round; NaN if none),
@@ -83,6 +89,7 @@ class AIRL(AdversarialEstimator):
         potential_hidden: Sequence[int] = (32, 32),
         gamma: float | None = None,
         state_only: bool = True,
+        policy_reward: str = "logit",
         disc_lr: float = 1e-3,
         n_disc_updates_per_round: int = 4,
         demo_batch_size: int = 128,
@@ -97,6 +104,7 @@ class AIRL(AdversarialEstimator):
         self.potential_hidden = potential_hidden
         self.gamma = gamma
         self.state_only = state_only
+        self.policy_reward = policy_reward
         self.disc_lr = disc_lr
         self.n_disc_updates_per_round = n_disc_updates_per_round
         self.demo_batch_size = demo_batch_size
@@ -110,6 +118,7 @@ class AIRL(AdversarialEstimator):
         if self.gamma is not None:
             settings["gamma"] = check_unit_interval(self.gamma, "gamma")
         settings["state_only"] = check_bool(self.state_only, "state_only")
+        check_choice(self.policy_reward, "policy_reward", POLICY_REWARDS)
         return settings
 
     def _check_learner(self, model) -> None:
@@ -120,17 +129,17 @@ class AIRL(AdversarialEstimator):
             )
 
     def _build(self, env, expert, seed, settings) -> None:
-        torch, _, TransitionNet, ShapedNet, _, _, _ = _modules()
-        scale = expert["obs"].std(axis=0)
-        n = int(env.action_space.n) if hasattr(env.action_space, "n") else None
-        width = n if n is not None else int(np.prod(env.action_space.shape))
-        common = (expert["obs"].mean(axis=0), np.where(scale > 0, scale, 1.0), n, width)
-        g = TransitionNet(
-            *common, settings["hidden"], use_action=not settings["state_only"], seed=seed
+        torch, _, (_, ShapedRewardNet, _, BaseReward), _, _ = _modules()
+        self._f = ShapedRewardNet(
+            env.observation_space,
+            env.action_space,
+            gamma=float(settings.get("gamma", self.policy_.gamma)),
+            use_action=not settings["state_only"],
+            hidden=settings["hidden"],
+            potential_hidden=settings["potential_hidden"],
+            seed=seed,
         )
-        h = TransitionNet(*common, settings["potential_hidden"], use_action=False, seed=seed + 1)
-        gamma = settings.get("gamma", self.policy_.gamma)
-        self._f, self._g, self._h, self._torch = ShapedNet(g, h, gamma), g, h, torch
+        self._g, self._torch = BaseReward(self._f), torch
 
     def _discriminator_parameters(self):
         return self._f.parameters()
@@ -145,11 +154,12 @@ class AIRL(AdversarialEstimator):
 
     def _logits(self, batch):
         tensors = [self._torch.as_tensor(batch[k]) for k in ("obs", "acts", "next_obs", "dones")]
-        return self._f(*tensors) - self._log_pi(batch["obs"], batch["acts"])
+        return self._f(*tensors).double() - self._log_pi(batch["obs"], batch["acts"])
 
     def _policy_reward(self, obs, acts, next_obs, dones) -> np.ndarray:
-        return self._f.predict(obs, acts, next_obs, dones) - self._log_pi(obs, acts).numpy()
+        logit = self._f.predict(obs, acts, next_obs, dones) - self._log_pi(obs, acts).numpy()
+        return logit if self.policy_reward == "logit" else np.logaddexp(0.0, logit)
 
     def _finish(self) -> None:
-        self.reward_, self.shaped_reward_, self.potential_ = self._g, self._f, self._h
-        del self._f, self._g, self._h, self._torch
+        self.reward_, self.shaped_reward_ = self._g, self._f
+        del self._f, self._g, self._torch

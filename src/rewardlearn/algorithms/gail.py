@@ -78,15 +78,12 @@ class GAIL(AdversarialEstimator):
         self.random_state = random_state
 
     def _build(self, env, expert, seed, settings) -> None:
-        torch, _, TransitionNet, _, SoftplusNet, _, _ = _modules()
-        scale = expert["obs"].std(axis=0)
-        n = int(env.action_space.n) if hasattr(env.action_space, "n") else None
-        width = n if n is not None else int(np.prod(env.action_space.shape))
-        self._d = TransitionNet(
-            expert["obs"].mean(axis=0), np.where(scale > 0, scale, 1.0), n, width,
-            settings["hidden"], use_action=True, seed=seed,
+        torch, _, (RewardNet, _, SoftplusReward, _), _, _ = _modules()
+        self._d = RewardNet(
+            env.observation_space, env.action_space, kind="state_action",
+            hidden=settings["hidden"], seed=seed,
         )  # fmt: skip
-        self._reward = SoftplusNet(self._d)
+        self._reward = SoftplusReward(self._d)
         self._torch = torch
 
     def _discriminator_parameters(self):
