@@ -100,19 +100,25 @@ def adversarial_cartpole(folder: Path) -> None:
         return float(np.mean([d.rewards.sum() for d in episodes]))
 
     print(f"expert: {np.mean([d.rewards.sum() for d in demos]):.1f}")
-    for kind in (GAIL, AIRL):
+    variants = [
+        (GAIL, {}),
+        (AIRL, {"policy_reward": "logit"}),
+        (AIRL, {"policy_reward": "softplus"}),
+    ]
+    for kind, extra in variants:
         start = time.perf_counter()
-        fitted = kind(learner_kwargs=kwargs, total_timesteps=150_000, random_state=0)
+        fitted = kind(learner_kwargs=kwargs, total_timesteps=150_000, random_state=0, **extra)
         fitted.fit("CartPole-v1", demos)
+        name = f"{kind.__name__}{extra or ''}"
         print(
-            f"{kind.__name__}: {mean_return(fitted.policy_):.1f} after 150000 steps "
+            f"{name}: {mean_return(fitted.policy_):.1f} after 150000 steps "
             f"({time.perf_counter() - start:.0f} s)"
         )
         if kind is AIRL:
             start = time.perf_counter()
             fresh = fitted.retrain("CartPole-v1", total_timesteps=150_000, random_state=1)
             print(
-                f"PPO on the AIRL reward: {mean_return(fresh):.1f} after 150000 steps "
+                f"PPO on the reward of {name}: {mean_return(fresh):.1f} after 150000 steps "
                 f"({time.perf_counter() - start:.0f} s)"
             )
 

@@ -8,18 +8,21 @@ Finn et al. 2016):
 
 so its logit is ``f - log pi(a | s)``, with ``log pi`` from the current stable-baselines3
 policy (``policy.get_distribution(obs).log_prob(actions)``, held fixed in the discriminator
-step). It is trained with the logistic loss, expert transitions labelled 1, and the learner
-maximises ``log D - log(1 - D) = f - log pi``, the entropy-regularised reward whose optimum is
-the expert's policy (sec. 5). ``g`` is the reward recovered up to shaping: with
+step). It is trained with the logistic loss, expert transitions labelled 1. By default the
+learner maximises ``log D - log(1 - D) = f - log pi``, the entropy-regularised reward whose
+optimum is the expert's policy (sec. 5). ``g`` is the reward recovered up to shaping: with
 ``state_only=True`` it depends on the state alone, the form the paper shows to be
 disentangled from the dynamics and to transfer (sec. 5, Theorem 5.1). Needs PyTorch,
-gymnasium and stable-baselines3 (the ``deep`` extra).
+gymnasium and stable-baselines3 (the ``deep`` extra); the networks are those of
+:mod:`rewardlearn.rewards`.
 
 Unlike GAIL's ``-log(1 - D)``, ``f - log pi`` is negative where the learner is unlike the
 expert, so in a task that ends an episode on failure (CartPole) ending early pays until the
-learner is close to the expert, and ``g`` learned there may not train a fresh learner; the
-paper's transfer tasks have fixed horizons. Treating the end of an episode as an absorbing
-state with a learned reward (Kostrikov et al. 2019, sec. 4.2) is not implemented here.
+learner is close to the expert; the paper's tasks have fixed horizons. ``policy_reward=
+"softplus"`` gives the learner ``-log(1 - D)`` instead (the Jensen-Shannon rather than the
+reverse-KL match of Ghasemipour et al. 2019), with the same discriminator and reward
+``g``. Treating the end of an episode as an absorbing state with a learned reward (Kostrikov
+et al. 2019, sec. 4.2) is not implemented here.
 """
 
 from __future__ import annotations
@@ -67,10 +70,10 @@ class AIRL(AdversarialEstimator):
         random_state: Seed of the networks, the learner and the environments.
 
     Attributes:
-        reward_: The learned reward ``g`` (for transfer), a ``torch.nn.Module`` whose
+        reward_: The learned reward ``g`` (for transfer), a ``RewardModel`` whose
             ``predict(obs, acts, next_obs, dones)`` gives ``(n,)`` for numpy arrays
             ``(n, d)``, ``(n,)`` or ``(n, k)``, ``(n, d)``, ``(n,)``.
-        shaped_reward_: ``f(s, a, s')``, the same kind of module.
+        shaped_reward_: ``f(s, a, s')``, a ``rewardlearn.rewards.ShapedRewardNet``.
         policy_: The trained stable-baselines3 model.
         history_: ``timesteps``, ``disc_loss``, ``disc_accuracy`` and ``true_return`` (the
             mean environment return of the episodes finished in the round; NaN if none),

@@ -42,10 +42,10 @@ class GAIL(AdversarialEstimator):
         random_state: Seed of the discriminator, the learner and the environments.
 
     Attributes:
-        reward_: The learned reward, a ``torch.nn.Module`` whose ``predict(obs, acts,
-            next_obs, dones)`` gives ``-log(1 - D(s, a))`` ``(n,)`` for numpy arrays
+        reward_: The learned reward, a ``rewardlearn.rewards.RewardModel`` whose ``predict(obs,
+            acts, next_obs, dones)`` gives ``-log(1 - D(s, a))`` ``(n,)`` for numpy arrays
             ``(n, d)``, ``(n,)`` or ``(n, k)``, ``(n, d)``, ``(n,)``.
-        discriminator_: The logit ``d(s, a)`` of ``D``, the same kind of module.
+        discriminator_: The logit ``d(s, a)`` of ``D``, a ``rewardlearn.rewards.RewardNet``.
         policy_: The trained stable-baselines3 model.
         history_: ``timesteps``, ``disc_loss``, ``disc_accuracy`` and ``true_return`` (the
             mean environment return of the episodes finished in the round; NaN if none),
