@@ -108,6 +108,27 @@ def test_gail_relabels_sac_with_unscaled_actions():
     np.testing.assert_allclose(buffer.rewards[:n, 0], expected, rtol=1e-5)
 
 
+def test_gail_on_discrete_observations():
+    env = gym.make("FrozenLake-v1", is_slippery=False)
+    path = [2, 2, 1, 1, 1, 2]  # right, right, down, down, down, right reaches the goal
+    observation, _ = env.reset(seed=0)
+    states = []
+    for action in path:
+        states.append(observation)
+        observation, _, terminated, _, _ = env.step(action)
+    demos = [rl.data.Trajectory(np.array(states), np.array(path), terminated=terminated)]
+    gail = GAIL(
+        learner_kwargs={"n_steps": 16, "batch_size": 32},
+        total_timesteps=64,
+        n_envs=2,
+        demo_batch_size=8,
+        random_state=0,
+    ).fit(env, demos)
+    assert gail.reward_.predict(np.array([0, 1]), np.array([2, 2]), None, None).shape == (2,)
+    with pytest.raises(ValueError, match="Discrete observation_space needs integer states"):
+        GAIL().fit(env, [rl.data.Trajectory(np.array([0.5, 1.0, 2.0]), np.array([2, 2, 1]))])
+
+
 class DictObservations(gym.Env):
     observation_space = gym.spaces.Dict({"x": gym.spaces.Box(-1, 1, (2,))})
     action_space = gym.spaces.Discrete(2)

@@ -94,6 +94,10 @@ def transitions(demonstrations: Sequence[Trajectory], env) -> dict[str, np.ndarr
     obs, acts, next_obs, dones = (np.concatenate(p) for p in zip(*parts, strict=True))
     if len(obs) < 2:
         raise ValueError("demonstrations: expected at least two transitions")
+    if _n_actions(env.observation_space) is not None:  # Discrete states stay integers
+        if not np.issubdtype(obs.dtype, np.integer):
+            raise ValueError("demonstrations: a Discrete observation_space needs integer states")
+        return {"obs": obs, "acts": acts, "next_obs": next_obs, "dones": dones}
     flat = (-1, int(np.prod(shape)))
     return {
         "obs": obs.reshape(flat).astype(np.float64),
@@ -154,7 +158,7 @@ def _modules():
 
         def step_wait(self):
             obs, _, dones, infos = self.venv.step_wait()
-            next_obs = np.array(obs, dtype=np.float64)
+            next_obs = np.array(obs, copy=True)
             terminated = np.zeros(len(dones))
             for i, info in enumerate(infos):
                 if dones[i]:
@@ -162,7 +166,7 @@ def _modules():
                     terminated[i] = float(not info.get("TimeLimit.truncated", False))
                 if "episode" in info:
                     self.returns.append(float(info["episode"]["r"]))
-            batch = (np.asarray(self._last, dtype=np.float64), self._actions, next_obs, terminated)
+            batch = (np.asarray(self._last), self._actions, next_obs, terminated)
             if self.record:
                 self.buffer.append(batch)
             self._last = obs
