@@ -71,6 +71,10 @@ def test_the_airl_reward_trains_a_fresh_learner(airl, demos):
     expert = np.mean([d.rewards.sum() for d in demos])
     fresh = airl.retrain("CartPole-v1", total_timesteps=50_000, random_state=1)
     assert fresh is not airl.policy_
+    with pytest.raises(TypeError, match="learner_kwargs"):
+        airl.retrain("CartPole-v1", total_timesteps=10, learner_kwargs=[1])
+    with pytest.raises(ValueError, match="total_timesteps"):
+        airl.retrain("CartPole-v1", total_timesteps=0)
     assert mean_return(gym.make("CartPole-v1"), sb3_policy(fresh)) >= 0.8 * expert
 
 

@@ -359,5 +359,7 @@ class AdversarialEstimator(EstimatorMixin):
 
         wrapper = LearnedRewardVecEnv(vec_env(env, self.n_envs, seed), self.reward_)
         kwargs = self.learner_kwargs if learner_kwargs is None else learner_kwargs
+        if kwargs is not None and not isinstance(kwargs, dict):
+            raise TypeError(f"learner_kwargs: expected a dict or None, got {kwargs!r}")
         model = make_learner(self.learner if learner is None else learner, wrapper, seed, kwargs)
         return model.learn(total_timesteps)
