@@ -68,6 +68,8 @@ def test_airl_imitates_the_cartpole_expert(airl, demos):
 
 
 def test_the_airl_reward_trains_a_fresh_learner(airl, demos):
+    # g is not shifted to make survival pay: benchmarks/train_experts.py --gail-airl, at
+    # 150,000 steps on a PPO expert's demonstrations, gets a fresh learner to 65.7 of 500 only
     expert = np.mean([d.rewards.sum() for d in demos])
     fresh = airl.retrain("CartPole-v1", total_timesteps=50_000, random_state=1)
     assert fresh is not airl.policy_
