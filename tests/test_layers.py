@@ -17,6 +17,7 @@ LAYERS = [
     ("planning",),
     ("metrics",),
     ("feedback",),
+    ("rewards",),
     ("inference",),
     ("teachers",),
     ("active",),
