@@ -18,6 +18,7 @@ INTERRUPTED = 130
 
 
 def _run(arguments) -> int:
+    from rewardlearn.cli.deep import imitate, rlhf
     from rewardlearn.cli.learning import experiment_active, learn_posterior
     from rewardlearn.cli.rewards import evaluate
     from rewardlearn.cli.sessions import ask, export, serve
@@ -26,7 +27,7 @@ def _run(arguments) -> int:
     commands = {
         "envs": lambda _: list_envs(), "demo": demo, "irl": irl, "evaluate": evaluate,
         "learn": learn_posterior, "experiment": experiment_active, "serve": serve,
-        "ask": ask, "export": export,
+        "ask": ask, "export": export, "imitate": imitate, "rlhf": rlhf,
     }  # fmt: skip
     return commands[arguments.command](arguments)
 

@@ -39,6 +39,7 @@ def _command(commands, name: str, description: str) -> argparse.ArgumentParser:
 def build_parser() -> argparse.ArgumentParser:
     """The ``rewardlearn`` argument parser."""
     from rewardlearn.active import ACQUISITIONS
+    from rewardlearn.cli.deep import imitate_arguments, rlhf_arguments
     from rewardlearn.cli.sessions import session_arguments
     from rewardlearn.cli.worlds import ALGORITHMS, world_arguments
 
@@ -131,6 +132,11 @@ def build_parser() -> argparse.ArgumentParser:
     active.add_argument("--seeds", type=int, default=10, help="runs per acquisition function")
     active.add_argument("--out", type=Path, default=Path("experiment-output"),
                         help="folder for the CSV and PNG")  # fmt: skip
+
+    imitate_arguments(_command(commands, "imitate", "imitate demonstrations in a gymnasium "
+                               "env (bc, gail, airl): curve, reward, policy"))  # fmt: skip
+    rlhf_arguments(_command(commands, "rlhf", "learn a reward and policy from a simulated "
+                            "teacher's comparisons in a gymnasium env"))  # fmt: skip
 
     _command(commands, "envs", "list every --env name and what each command can do with it")
 
