@@ -61,83 +61,44 @@ def heuristic_expert(observation) -> int:
 
 
 def _common_arguments(parser: argparse.ArgumentParser, timesteps: str, out: str) -> None:
-    parser.add_argument(
-        "--env",
-        required=True,
-        metavar="ID",
-        help="a gymnasium environment id, e.g. CartPole-v1 or Pendulum-v1",
-    )
-    parser.add_argument(
-        "--timesteps",
-        type=int,
-        default=None,
-        metavar="N",
-        help=f"environment steps of the learner (default: {timesteps})",
-    )
-    parser.add_argument("--seed", type=int, default=0, help="seed of everything")
-    parser.add_argument(
-        "--out",
-        type=Path,
-        default=Path(out),
-        help="folder for curve.csv, curve.png, reward/ and the policy",
-    )
+    add = parser.add_argument
+    add("--env", required=True, metavar="ID",
+        help="a gymnasium environment id, e.g. CartPole-v1 or Pendulum-v1")  # fmt: skip
+    add("--timesteps", type=int, default=None, metavar="N",
+        help=f"environment steps of the learner (default: {timesteps})")  # fmt: skip
+    add("--seed", type=int, default=0, help="seed of everything")
+    add("--out", type=Path, default=Path(out),
+        help="folder for curve.csv, curve.png, reward/ and the policy")  # fmt: skip
 
 
 def imitate_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``rewardlearn imitate``."""
-    parser.add_argument(
-        "--algo",
-        required=True,
-        choices=list(IMITATORS),
-        metavar="METHOD",
-        help="bc (behavioural cloning, no environment steps), gail or airl",
-    )
-    parser.add_argument(
-        "--demos",
-        type=Path,
-        default=None,
-        metavar="FILE",
-        help="demonstrations, a file of rl.data.save_trajectories",
-    )
-    parser.add_argument(
-        "--expert",
-        choices=("heuristic",),
-        default=None,
-        help=f"instead of --demos ({HEURISTIC_ENV} only): roll out "
-        f"{HEURISTIC_DEMOS} episodes of int(o[2] + 0.5 * o[3] > 0)",
-    )
-    _common_arguments(
-        parser, f"{DEFAULT_TIMESTEPS} for gail and airl; bc takes none", "imitate-output"
-    )
+    add = parser.add_argument
+    add("--algo", required=True, choices=list(IMITATORS), metavar="METHOD",
+        help="bc (behavioural cloning, no environment steps), gail or airl")  # fmt: skip
+    add("--demos", type=Path, default=None, metavar="FILE",
+        help="demonstrations, a file of rl.data.save_trajectories")  # fmt: skip
+    add("--expert", choices=("heuristic",), default=None,
+        help=f"instead of --demos ({HEURISTIC_ENV} only): roll out {HEURISTIC_DEMOS} "
+             "episodes of int(o[2] + 0.5 * o[3] > 0)")  # fmt: skip
+    _common_arguments(parser, f"{DEFAULT_TIMESTEPS} for gail and airl; bc takes none",
+                      "imitate-output")  # fmt: skip
 
 
 def rlhf_arguments(parser: argparse.ArgumentParser) -> None:
     """The options of ``rewardlearn rlhf``."""
     from rewardlearn.active import ACQUISITIONS
 
-    parser.add_argument(
-        "--teacher",
-        choices=("boltzmann",),
-        default="boltzmann",
-        help="who answers: Boltzmann-rational on the true segment returns",
-    )
-    parser.add_argument(
-        "--labels", type=int, required=True, metavar="N", help="comparisons asked in all"
-    )
-    parser.add_argument("--beta", type=float, default=1.0, help="rationality of the teacher")
-    parser.add_argument(
-        "--query-selection",
-        default="disagreement",
-        metavar="NAME",
+    add = parser.add_argument
+    add("--teacher", choices=("boltzmann",), default="boltzmann",
+        help="who answers: Boltzmann-rational on the true segment returns")  # fmt: skip
+    add("--labels", type=int, required=True, metavar="N", help="comparisons asked in all")
+    add("--beta", type=float, default=1.0, help="rationality of the teacher")
+    add("--query-selection", default="disagreement", metavar="NAME",
         choices=list(dict.fromkeys(("disagreement", "random", *ACQUISITIONS))),
-        help="how segment pairs are chosen",
-    )
-    parser.add_argument(
-        "--rounds",
-        type=int,
-        default=4,
-        help="rounds of (segments, labels, reward training, policy training)",
-    )
+        help="how segment pairs are chosen")  # fmt: skip
+    add("--rounds", type=int, default=4,
+        help="rounds of segments, labels, reward and policy training")  # fmt: skip
     _common_arguments(parser, str(RLHF_TIMESTEPS), "rlhf-output")
 
 
@@ -251,11 +212,8 @@ def _write_curve(out: Path, rows: list[dict], title: str, x_axes: list[tuple[str
     ):
         ax.plot([r[column] for r in rows], [r["true_return"] for r in rows], marker="o")
         ax.set_xlabel(label)
-        ax.set_ylabel(
-            "true return (mean of the round's episodes)"
-            if column != "epochs"
-            else "true return (mean of 10 episodes)"
-        )
+        what = "the round's episodes" if column != "epochs" else f"{EVAL_EPISODES} episodes"
+        ax.set_ylabel(f"true return (mean of {what})")
     figure.suptitle(title)
     return table, plotting.save_figure(figure, out / "curve.png")
 
@@ -286,16 +244,10 @@ def _fit_bc(arguments, env, demos, progress, task):
         )
         progress.advance(task)
     arguments.out.mkdir(parents=True, exist_ok=True)
-    torch.save(
-        {
-            "state_dict": bc.network_.state_dict(),
-            "hidden": tuple(bc.hidden),
-            "kind": bc.kind_,
-            "observation_mean": bc.observation_mean_,
-            "observation_scale": bc.observation_scale_,
-        },
-        arguments.out / "policy.pt",
-    )
+    saved = {"state_dict": bc.network_.state_dict(), "hidden": tuple(bc.hidden),
+             "kind": bc.kind_, "observation_mean": bc.observation_mean_,
+             "observation_scale": bc.observation_scale_}  # fmt: skip
+    torch.save(saved, arguments.out / "policy.pt")
     return rows, returns, arguments.out / "policy.pt"
 
 
