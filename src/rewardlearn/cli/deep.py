@@ -3,10 +3,13 @@
 ``imitate`` learns from demonstrations (behavioural cloning, GAIL or AIRL); ``rlhf`` learns
 from a simulated teacher's comparisons of segments (Christiano et al. 2017). Both write into
 ``--out`` a learning curve (``curve.csv`` and ``curve.png``), the learned reward (the folder
-``reward/`` of :func:`rewardlearn.rewards.save_reward_model`; not for bc) and the policy
+``reward/`` of :func:`rewardlearn.rewards.save_reward_model`: GAIL's discriminator logit
+``d``, whose ``softplus`` is its reward; AIRL's shaped ``f = g + gamma h' - h``, whose
+``base_reward`` is ``g``; PreferenceRL's ensemble; none for bc) and the policy
 (``policy.zip`` of stable-baselines3; ``policy.pt`` for bc, a ``torch.save`` of its network
-and input standardisation), and print the final policy's true return over
-:data:`EVAL_EPISODES` episodes. They need the ``deep`` and ``cli`` extras.
+and input standardisation), and print one line: the final policy's true return over
+:data:`EVAL_EPISODES` episodes and the files written. They need the ``deep`` and ``cli``
+extras.
 """
 
 from __future__ import annotations
@@ -118,7 +121,7 @@ def _check_env(name: str):
         raise UsageError(f"--env: cannot make {name!r}: {' '.join(str(error).split())}") from None
     for space in ("observation_space", "action_space"):
         if not isinstance(getattr(env, space), (gym.spaces.Box, gym.spaces.Discrete)):
-            raise UsageError(f"--env: {name!r} has a {space} that is not Box or Discrete")
+            raise UsageError(f"--env: {name!r} has an {space} that is not Box or Discrete")
     return env
 
 
@@ -218,11 +221,12 @@ def _write_curve(out: Path, rows: list[dict], title: str, x_axes: list[tuple[str
     return table, plotting.save_figure(figure, out / "curve.png")
 
 
-def _summary(command: str, name: str, env: str, returns: np.ndarray, steps: int, out: Path):
+def _summary(command: str, name: str, env: str, returns: np.ndarray, steps: int, files) -> None:
+    """The one line a command prints: the final policy's true return and the files written."""
     print(
         f"rewardlearn {command}: {name} on {env}: final true return {returns.mean():.1f} "
-        f"+- {returns.std():.1f} (mean +- sd over {len(returns)} evaluation episodes) "
-        f"after {steps} environment steps; wrote {out}"
+        f"+- {returns.std():.1f} (mean +- sd over {len(returns)} evaluation episodes) after "
+        f"{steps} environment steps; wrote {', '.join(str(path) for path in files)}"
     )
 
 
@@ -269,8 +273,8 @@ def imitate(arguments: argparse.Namespace) -> int:
             task = progress.add_task(f"{title}: checkpoints", total=BC_CHECKPOINTS)
             rows, returns, policy = _fit_bc(arguments, env, demos, progress, task)
             table, picture = _write_curve(arguments.out, rows, title, [("epochs", "epochs")])
-            _summary("imitate", IMITATORS["bc"], arguments.env, returns, 0, arguments.out)
-            print(f"wrote {table}, {picture}, {policy} (bc learns no reward)")
+            files = (table, picture, policy)
+            _summary("imitate", IMITATORS["bc"], arguments.env, returns, 0, files)
             return 0
         from rewardlearn.algorithms import AIRL, GAIL
 
@@ -320,17 +324,14 @@ def _finish(command, arguments, estimator, env, rows, title, x_axes, steps) -> i
 
     table, picture = _write_curve(arguments.out, rows, title, x_axes)
     # GAIL's and AIRL's reward_ wrap the saveable nets: softplus(d) of the logit d, and g of f
-    model, note = estimator.reward_, ""
-    if hasattr(estimator, "discriminator_"):
-        model, note = estimator.discriminator_, " (the logit d; GAIL's reward is softplus(d))"
-    elif hasattr(estimator, "shaped_reward_"):
-        model, note = estimator.shaped_reward_, " (f = g + gamma h' - h; its base_reward is g)"
+    model = getattr(estimator, "discriminator_", getattr(estimator, "shaped_reward_", None))
+    model = estimator.reward_ if model is None else model
     reward = save_reward_model(model, arguments.out / "reward")
     policy = arguments.out / "policy.zip"
     estimator.policy_.save(policy)
     returns = _evaluate(env, _sb3_act(estimator.policy_, env), arguments.seed)
-    _summary(command, title.split(" on ")[0], arguments.env, returns, steps, arguments.out)
-    print(f"wrote {table}, {picture}, {reward}{note}, {policy}")
+    files = (table, picture, reward, policy)
+    _summary(command, title.split(" on ")[0], arguments.env, returns, steps, files)
     return 0
 
 
