@@ -113,4 +113,5 @@ def run_preference_rl(env_id: str, teacher, settings: dict, learner_kwargs: dict
         "history_": np.asarray(history),
         "reward_losses_": np.asarray(losses),
         "env_steps_": env_steps,
+        "labels_per_round_": np.asarray(settings["labels"], dtype=int),
     }

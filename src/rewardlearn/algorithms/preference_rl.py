@@ -86,6 +86,7 @@ class PreferenceRL(EstimatorMixin):
         env_steps_: Environment steps taken: policy training plus the rollouts made for
             segments.
         reward_losses_: ``(n_rounds,)`` final mean reward-training loss of each round.
+        labels_per_round_: ``(n_rounds,)`` labels asked in each round (the schedule).
     """
 
     def __init__(

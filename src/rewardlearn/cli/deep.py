@@ -339,7 +339,6 @@ def rlhf(arguments: argparse.Namespace) -> int:
     """``rewardlearn rlhf``: PreferenceRL with a Boltzmann teacher on the true returns."""
     require_cli_extra()
     from rewardlearn.algorithms import PreferenceRL
-    from rewardlearn.algorithms._preference_loop import labels_per_round
     from rewardlearn.teachers import ReturnsTeacher
 
     if arguments.labels < 1:
@@ -382,7 +381,7 @@ def rlhf(arguments: argparse.Namespace) -> int:
             random_state=arguments.seed,
         )
         estimator.fit(arguments.env)
-    labels = np.cumsum(labels_per_round(arguments.labels, arguments.rounds, "decreasing"))
+    labels = np.cumsum(estimator.labels_per_round_)
     rows = [
         {"round": i + 1, "env_steps": steps, "labels": int(n), "true_return": float(value)}
         for i, (steps, n, value) in enumerate(
