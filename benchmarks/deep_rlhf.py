@@ -1,0 +1,81 @@
+"""Preference RL on CartPole-v1: label efficiency by query selection, and its overhead.
+
+For each label budget and query selection (random pairs, ensemble disagreement, mutual
+information over the ensemble members), PreferenceRL with a Boltzmann teacher on the true
+returns trains PPO (the rl-baselines3-zoo CartPole settings) for the same policy steps; the
+figure is the trained policy's true return (10 deterministic episodes), mean over seeds.
+
+Overhead: the wall time PreferenceRL spends beyond PPO trained alone on the same number of
+environment steps, as a fraction of PPO's (target <= 15%). It counts the reward training,
+the query selection and the segment rollouts, so it bounds the issue's measure from above.
+
+Run: python benchmarks/deep_rlhf.py [--labels 250 500 1000] [--seeds 3] [--timesteps 20000]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import gymnasium as gym
+import numpy as np
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.monitor import Monitor
+
+from rewardlearn.algorithms import PreferenceRL
+
+PPO_SETTINGS = {"n_steps": 32, "batch_size": 256, "gae_lambda": 0.8, "gamma": 0.98,
+                "n_epochs": 20, "learning_rate": 1e-3, "ent_coef": 0.0}  # fmt: skip
+SELECTIONS = ("random", "disagreement", "mutual_information")
+OVERHEAD_TARGET = 0.15
+
+
+def true_return(model) -> float:
+    """Mean true return of 10 deterministic CartPole episodes."""
+    mean, _ = evaluate_policy(model, Monitor(gym.make("CartPole-v1")), n_eval_episodes=10,
+                              deterministic=True)  # fmt: skip
+    return float(mean)
+
+
+def main() -> None:
+    """Print the label-efficiency table and the overhead beside its target."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--labels", type=int, nargs="+", default=[250, 500, 1000])
+    parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--timesteps", type=int, default=20_000)
+    arguments = parser.parse_args()
+    torch.set_num_threads(1)  # small networks: one thread is fastest on a shared machine
+    overheads = []
+    print(f"CartPole-v1, {arguments.timesteps} policy steps, {arguments.seeds} seed(s)")
+    print(f"{'labels':>7} " + " ".join(f"{name:>20}" for name in SELECTIONS))
+    for labels in arguments.labels:
+        row = []
+        for selection in SELECTIONS:
+            returns = []
+            for seed in range(arguments.seeds):
+                start = time.perf_counter()
+                learned = PreferenceRL(
+                    n_labels=labels, n_rounds=5, total_timesteps=arguments.timesteps,
+                    n_envs=8, query_selection=selection, learner_kwargs=PPO_SETTINGS,
+                    random_state=seed,
+                ).fit("CartPole-v1")  # fmt: skip
+                seconds = time.perf_counter() - start
+                returns.append(true_return(learned.policy_))
+                if selection == "disagreement":
+                    start = time.perf_counter()
+                    venv = make_vec_env("CartPole-v1", n_envs=8, seed=seed)
+                    PPO("MlpPolicy", venv, seed=seed, **PPO_SETTINGS).learn(learned.env_steps_)
+                    alone = time.perf_counter() - start
+                    overheads.append((seconds - alone) / alone)
+            row.append(f"{np.mean(returns):8.1f} +- {np.std(returns):6.1f}")
+        print(f"{labels:>7} " + " ".join(f"{cell:>20}" for cell in row))
+    overhead = float(np.median(overheads))
+    print(f"overhead beyond PPO alone on the same steps: {overhead:.0%} of PPO's wall time "
+          f"(median of {len(overheads)} runs; target <= {OVERHEAD_TARGET:.0%})")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
