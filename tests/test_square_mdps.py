@@ -79,21 +79,27 @@ def test_internal_helpers_read_unambiguously():
     np.testing.assert_allclose(V, rl.planning.value_iteration(mdp, R[:, 0]).V)
 
 
-@pytest.mark.parametrize("horizon", [None, 5])
+ESTIMATORS = {
+    "LPIRL": lambda: LPIRL(),
+    "Apprenticeship": lambda: Apprenticeship(max_iter=5, random_state=0),
+    "BayesianIRL": lambda: BayesianIRL(n_samples=30, burn_in=5, random_state=0),
+    "MaxEntIRL": lambda: MaxEntIRL(max_iter=10),
+    "MaxMarginPlanning": lambda: MaxMarginPlanning(max_iter=5),
+}
+INFINITE_HORIZON_ONLY = ("LPIRL", "BayesianIRL")
+
+
 @pytest.mark.parametrize(
-    "make",
+    ("name", "horizon"),
     [
-        lambda: LPIRL(),
-        lambda: Apprenticeship(max_iter=5, random_state=0),
-        lambda: BayesianIRL(n_samples=30, burn_in=5, random_state=0),
-        lambda: MaxEntIRL(max_iter=10),
-        lambda: MaxMarginPlanning(max_iter=5),
+        (name, horizon)
+        for name in ESTIMATORS
+        for horizon in (None, 5)
+        if horizon is None or name not in INFINITE_HORIZON_ONLY
     ],
-    ids=["LPIRL", "Apprenticeship", "BayesianIRL", "MaxEntIRL", "MaxMarginPlanning"],
 )
-def test_estimators_fit_square_mdps(make, horizon):
-    if horizon is not None and make().__class__ in (LPIRL, BayesianIRL):
-        pytest.skip("this estimator plans with an infinite horizon")
+def test_estimators_fit_square_mdps(name, horizon):
+    make = ESTIMATORS[name]
     mdp = square_mdp(horizon, state_action=make().__class__ is not LPIRL)
     one = batch_of_one(mdp, mdp.reward(mdp.true_weights))
     expert = rl.planning.boltzmann_policy(mdp, one, beta=5.0, horizon=horizon)[0]

@@ -4,49 +4,12 @@ transfer of its reward to a fresh PPO learner, the shaped form, and its input ch
 import gymnasium as gym
 import numpy as np
 import pytest
+from cartpole import PPO_CARTPOLE, mean_return, sb3_policy
 
 import rewardlearn as rl
 from rewardlearn.algorithms import AIRL
 
-# PPO settings for CartPole-v1 (those of rl-baselines3-zoo, constant learning rate)
-PPO_CARTPOLE = {
-    "n_steps": 32,
-    "batch_size": 256,
-    "gae_lambda": 0.8,
-    "gamma": 0.98,
-    "n_epochs": 20,
-    "ent_coef": 0.0,
-    "learning_rate": 1e-3,
-}
-
-
-def cartpole_expert(observation):
-    """A linear controller that balances CartPole for the full 500 steps."""
-    x, x_dot, theta, theta_dot = observation
-    return int(theta + 0.5 * theta_dot + 0.1 * x + 0.1 * x_dot > 0)
-
-
-def mean_return(env, policy, n=10, rng=1):
-    return np.mean([d.rewards.sum() for d in rl.data.gym_rollouts(env, policy, n, rng=rng)])
-
-
-def sb3_policy(model):
-    return lambda observation: int(model.predict(observation, deterministic=True)[0])
-
-
-@pytest.fixture(autouse=True, scope="module")
-def one_thread():
-    """Small networks on a shared machine run fastest on one thread."""
-    torch = pytest.importorskip("torch")
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
-
-
-@pytest.fixture(scope="module")
-def demos():
-    return rl.data.gym_rollouts(gym.make("CartPole-v1"), cartpole_expert, 10, rng=0)
+pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture(scope="module")

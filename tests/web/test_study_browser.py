@@ -8,25 +8,9 @@ from pathlib import Path
 import pytest
 from servers import free_port, start_server, stop_server
 from test_browser import browser, wait_for_answers  # noqa: F401 - the fixture
+from test_study import KEY, STUDY
 
 from rewardlearn.humans import SessionStore
-
-KEY = "0123456789abcdef-experimenter"
-STUDY = f'''
-title = "Teach a car to drive"
-description = "A robot car is learning how you like it to drive."
-instructions = "You will see two drives at a time. Pick the one you prefer."
-consent = "I agree to take part."
-completion_code = "C0DE42"
-experimenter_key = "{KEY}"
-
-[settings]
-env = "driver"
-query = "comparison"
-queries = 3
-particles = 50
-moves = 2
-'''
 
 
 @pytest.fixture
