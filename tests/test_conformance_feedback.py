@@ -18,6 +18,7 @@ from rewardlearn.feedback import (
     Field,
     Improvement,
     InitialState,
+    LanguageComparison,
     MetaChoice,
     ProxyReward,
     Ranking,
@@ -57,6 +58,10 @@ def instances(rng=0) -> dict[str, list]:
         "Rating": [
             Rating(options[:, 0], [0, 4, 2], cutpoints=[-1.5, -0.5, 0.5, 1.5], beta=1.5),
             Rating(steps, [1, 0, 1, 1, 0], cutpoints=[0.3]),
+        ],
+        "LanguageComparison": [
+            LanguageComparison(options, [0, 3, 1], sentences=["Go faster.", "Slow down.", "Hi."]),
+            LanguageComparison.from_pairs(options[:, :2], np.eye(D)[:3], [2, 0, 1], beta=2.0),
         ],
         "Improvement": [Improvement(options[:, 0], options[:, 1], beta=0.7)],
         "Correction": [Correction(options[0, 0], options[0, 1], options[1])],

@@ -40,6 +40,7 @@ from rewardlearn.feedback.io import (
     load_feedback,
     save_feedback,
 )
+from rewardlearn.feedback.language import LanguageComparison, imagined_changes
 from rewardlearn.feedback.ratings import Rating, even_cutpoints, fit_cutpoints
 
 __all__ = [
@@ -55,6 +56,7 @@ __all__ = [
     "Field",
     "Improvement",
     "InitialState",
+    "LanguageComparison",
     "MetaChoice",
     "ProxyReward",
     "Ranking",
@@ -71,6 +73,7 @@ __all__ = [
     "feedback_to_text",
     "feedback_types",
     "fit_cutpoints",
+    "imagined_changes",
     "load_feedback",
     "log_softmax_choice",
     "save_feedback",

@@ -8,11 +8,47 @@
   K-wise rankings with the InstructGPT loss; best-of-n with the learned reward.
 - :func:`select_to_rank` (``selection``): which K responses to ask a person to rank.
 
+Comparative language feedback (Yang et al., CoRL 2024):
+
+- :class:`LanguageTask`, :data:`DRIVER_LANGUAGE`, :data:`REACHER_LANGUAGE` (``phrases``): the
+  meanings of a task's sentences, training wording and held-out paraphrases.
+- :func:`driver_trajectories`, :func:`language_pairs` (``comparative_data``): trajectories
+  and what a simulated person says about their pairs.
+- :class:`LatentSpace` (``latent``): trajectory and sentence encoders in one latent space,
+  trained contrastively.
+- :class:`SentenceGrounding` (``grounding``): a sentence's direction in feature space, and
+  answers as :class:`rewardlearn.feedback.LanguageComparison`.
+- :func:`fit_language_space`, :func:`alignment_accuracy`, :func:`driver_grounding`
+  (``language_space``): both fitted in one call, measured, and the shipped Driver grounding.
+- :func:`improve`, :func:`improvement_curve` (``improvement``): trajectory improvement.
+
 torch and sentence-transformers (the ``language`` extra) are imported on first use:
-``TextRewardModel`` is loaded when first named.
+``TextRewardModel`` and ``LatentSpace`` are loaded when first named.
 """
 
+from rewardlearn.language.comparative_data import (
+    LanguagePairs,
+    driver_step_inputs,
+    driver_trajectories,
+    language_pairs,
+)
 from rewardlearn.language.encoders import EMBEDDING_DIM, MAX_CHARACTERS, SentenceEncoder
+from rewardlearn.language.grounding import SentenceGrounding
+from rewardlearn.language.improvement import ImprovementCurve, improve, improvement_curve
+from rewardlearn.language.language_space import (
+    FittedLanguage,
+    alignment_accuracy,
+    driver_grounding,
+    fit_language_space,
+)
+from rewardlearn.language.phrases import (
+    DRIVER_LANGUAGE,
+    REACHER_LANGUAGE,
+    LanguageTask,
+    describe_differences,
+    expand,
+    meaning_directions,
+)
 from rewardlearn.language.selection import disagreement, select_to_rank
 from rewardlearn.language.text_task import (
     ATTRIBUTES,
@@ -29,20 +65,44 @@ def __getattr__(name: str):
         from rewardlearn.language import text_reward
 
         return getattr(text_reward, name)
+    if name in ("LatentSpace", "check_pairs"):
+        from rewardlearn.language import latent
+
+        return getattr(latent, name)
     raise AttributeError(f"module 'rewardlearn.language' has no attribute {name!r}")
 
 
 __all__ = [
     "ATTRIBUTES",
+    "DRIVER_LANGUAGE",
     "EMBEDDING_DIM",
     "MAX_CHARACTERS",
+    "REACHER_LANGUAGE",
     "TRUE_WEIGHTS",
+    "FittedLanguage",
+    "ImprovementCurve",
+    "LanguagePairs",
+    "LanguageTask",
+    "LatentSpace",
     "SentenceEncoder",
+    "SentenceGrounding",
     "TextRewardModel",
     "TextTask",
+    "alignment_accuracy",
+    "check_pairs",
     "check_rankings",
+    "describe_differences",
     "disagreement",
+    "driver_grounding",
+    "driver_step_inputs",
+    "driver_trajectories",
+    "expand",
+    "fit_language_space",
+    "improve",
+    "improvement_curve",
+    "language_pairs",
     "make_text_task",
+    "meaning_directions",
     "rank_responses",
     "select_to_rank",
     "text_attributes",
