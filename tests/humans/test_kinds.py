@@ -13,6 +13,7 @@ from rewardlearn.humans import SessionManager
 from rewardlearn.humans.domains import QUERY_KINDS, make_domain
 from rewardlearn.humans.kinds import KINDS, QueryKind, get_kind, kind_names, offered, register
 from rewardlearn.humans.kinds.choice import ChoiceKind
+from rewardlearn.humans.kinds.language import language_extra_missing
 from rewardlearn.humans.kinds.rating import CUTPOINTS, LEVELS
 from rewardlearn.humans.settings import (
     DEFAULT_SETTINGS,
@@ -27,11 +28,14 @@ STATIC = Path(str(resources.files("rewardlearn.web") / "static"))
 
 def test_the_shipped_kinds_are_registered_in_order_and_offered_where_they_can_be_shown():
     assert kind_names() == QUERY_KINDS == (
-        "comparison", "choice", "ranking", "rating", "critique", "estop", "demonstration"
+        "comparison", "choice", "ranking", "rating", "critique", "estop", "demonstration",
+        "language",
     )  # fmt: skip
     assert kind_names(many_options=True) == ("choice", "ranking")
-    assert offered(make_domain("driver")) == ("comparison", "choice", "ranking", "rating")
-    assert make_domain("gridworld").query_kinds == QUERY_KINDS
+    language = () if language_extra_missing() else ("language",)  # needs the language extra
+    assert offered(make_domain("driver")) == ("comparison", "choice", "ranking", "rating",
+                                              *language)  # fmt: skip
+    assert make_domain("gridworld").query_kinds == QUERY_KINDS[:-1]
     assert dict(HELP) == {name: kind.help for name, kind in KINDS.items()}
 
 

@@ -17,6 +17,7 @@ from rewardlearn.feedback import (
 )
 from rewardlearn.humans import BoltzmannTeacher, SessionStore
 from rewardlearn.humans.domains import make_domain
+from rewardlearn.humans.kinds.language import language_extra_missing
 from rewardlearn.web import MAX_BODY_BYTES, create_app
 
 
@@ -50,8 +51,9 @@ def test_pages_and_static_files_are_served(tmp_path):
         served = client.get(f"/static/{script}")  # ES modules run only when served as JS
         assert served.status_code == 200, script
         assert served.headers["content-type"].startswith("text/javascript"), script
+    language = [] if language_extra_missing() else ["language"]  # needs the language extra
     assert client.get("/api/config").json()["query_kinds"] == [
-        "comparison", "choice", "ranking", "rating"
+        "comparison", "choice", "ranking", "rating", *language
     ]  # fmt: skip
     assert client.get(f"/api/sessions/{token}").headers["cache-control"] == "no-store"
 

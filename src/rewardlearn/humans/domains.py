@@ -133,6 +133,32 @@ class DriverDomain(_Offers):
         """Where the robot car ends and how fast it goes, in words."""
         return _driver_text(self.states[index], other_car_states())
 
+    @property
+    def language_grounding(self):
+        """The shipped Driver sentence grounding (:func:`rewardlearn.language.driver_grounding`).
+
+        Loaded on first use and shared by every Driver domain; the ``language`` query kind
+        reads it. Needs the ``language`` extra (the sentence encoder).
+
+        Raises:
+            ImportError: If the extra is not installed, saying how to install it.
+        """
+        return _driver_grounding()
+
+
+@functools.cache
+def _driver_grounding():
+    from rewardlearn.humans.kinds.language import language_extra_missing
+    from rewardlearn.language import driver_grounding
+
+    missing = language_extra_missing()
+    if missing:
+        raise ImportError(
+            f"language queries need the language extra ({', '.join(missing)} missing): "
+            "pip install 'rewardlearn[language]'"
+        )
+    return driver_grounding()
+
 
 def _driver_text(states: np.ndarray, other: np.ndarray) -> str:
     """A Driver trajectory in words: where it ends, its speed, near misses.

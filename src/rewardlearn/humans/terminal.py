@@ -67,8 +67,9 @@ def parse(text: str, query: dict, domain=None) -> dict:
     Raises:
         ValueError: With what to type instead, for text that is not an answer.
     """
-    text = text.strip().lower()
+    typed = text.strip()
+    text = typed.lower()
     kind = get_kind(query["kind"])
     if text in ("s", "skip"):
         return {"skip": True}
-    return kind.parse(text, query, domain)
+    return kind.parse(typed if kind.keeps_case else text, query, domain)

@@ -12,7 +12,8 @@ from rewardlearn.humans.kinds.base import KINDS
 from rewardlearn.humans.kinds.base import __all__ as _base_all
 
 _BUILT_IN = (
-    "comparison", "choice", "ranking", "rating", "critique", "estop", "demonstration"
+    "comparison", "choice", "ranking", "rating", "critique", "estop", "demonstration",
+    "language",
 )  # fmt: skip
 """The kinds shipped, imported (and so registered) in this order."""
 for _name in _BUILT_IN:

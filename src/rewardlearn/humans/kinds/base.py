@@ -67,6 +67,8 @@ class QueryKind(ABC):
         field: The answer's one field (``{"choice": ...}``, ``{"bad": [...]}``, ...).
         question: The terminal's question.
         help: What to type in the terminal.
+        keeps_case: Whether :meth:`parse` gets the text as typed (stripped) rather than in
+            lower case (free text, such as a sentence).
     """
 
     name: str = ""
@@ -75,6 +77,7 @@ class QueryKind(ABC):
     field: str = ""
     question: str = ""
     help: str = ""
+    keeps_case: bool = False
 
     def offered_in(self, domain) -> bool:
         """Whether ``domain`` can show this kind of query."""
@@ -127,7 +130,7 @@ class QueryKind(ABC):
 
     @abstractmethod
     def parse(self, text: str, query: dict, domain) -> dict:
-        """The answer typed as ``text`` (lower case, stripped; not a skip).
+        """The answer typed as ``text`` (stripped; lower case unless :attr:`keeps_case`; no skip).
 
         Raises:
             ValueError: With what to type instead.
