@@ -92,6 +92,27 @@ spec("feedback", "Ranking", [
     BETA,
 ], _fb("Ranking"), examples=40)  # fmt: skip
 
+
+def _sentences(w, v):
+    invalid = ["Go faster.", ["one"], ["a", "b", "c"], [1, 2], Opaque(), b"ab", [None, "b"]]
+    return bad(invalid, [None, ("a", "b"), ["", "x" * 20]])
+
+
+spec("feedback", "LanguageComparison", [
+    Arg("options", lambda w: w.options3, _arr),
+    Arg("chosen", lambda w: np.array([0, 2]), _chosen(3, nullable=True)), BETA,
+    Arg("sentences", ["Drive faster.", "Slow down."], _sentences),
+], _fb("LanguageComparison"), examples=40)  # fmt: skip
+
+spec("feedback", "LanguageComparison.from_pairs", [
+    Arg("pairs", lambda w: w.options, _arr), Arg("directions", lambda w: w.options3[0], _arr),
+    Arg("chosen", lambda w: np.array([0, 2]), _chosen(3, nullable=True)), BETA,
+], lambda **kw: rl.feedback.LanguageComparison.from_pairs(**kw), examples=40)  # fmt: skip
+
+spec("feedback", "imagined_changes", [
+    Arg("pairs", lambda w: w.options, _arr), Arg("directions", lambda w: w.options3, _arr),
+], _fb("imagined_changes"), examples=30)  # fmt: skip
+
 CUTS = np.array([-1.0, 0.0, 1.5])
 
 
@@ -211,6 +232,7 @@ def _items(w):
         F.RewardPunish(w.batch[:2], w.batch[2], [True, False]),
         F.SampledDemonstration(w.batch[:2], w.batch[2:6]),
         F.Rating(w.batch[:3], [0, 2, 3], cutpoints=CUTS, beta=2.0),
+        F.LanguageComparison(w.options3, [1, 0], sentences=["Go faster.", "Stop."]),
     ]  # fmt: skip
 
 

@@ -229,3 +229,100 @@ def _ranking_pairs(**kw):
 
 spec(LAYER, "language.text_reward.ranking_pairs", [Arg("K", 4, int_kind(0, huge=False))],
      _ranking_pairs, examples=20, requires=("language.TextRewardModel",))  # fmt: skip
+
+
+# comparative language feedback
+DIFFERENCES = np.array([[0.1, -2.0, 0.5, 0.0], [3.0, 1.0, 0.0, -1.0]])
+
+
+def _lang():
+    return __import__("rewardlearn").language
+
+
+@functools.cache
+def grounding():
+    """The shipped Driver grounding on the shared encoder, its vocabulary encoded."""
+    made = _lang().driver_grounding(encoder())
+    made.vocabulary_directions()
+    return made
+
+
+@functools.cache
+def space():
+    """A latent space fitted in one epoch on a few Driver pairs."""
+    _, steps, _ = _lang().driver_trajectories(8, rng=0)
+    pairs = np.array([[0, 1], [2, 3], [4, 5], [6, 7]])
+    fitted = _lang().LatentSpace(latent_dim=3, hidden=4, epochs=1, encoder=encoder(),
+                                 random_state=0)  # fmt: skip
+    return fitted.fit(steps, pairs, list(TEXTS))
+
+
+def _pairs_features(w):
+    return np.random.default_rng(5).normal(size=(2, 2, 4))
+
+
+def _sentences2(names):
+    return lambda w, v: _texts(names, empty_ok=False)
+
+
+spec(LAYER, "language.describe_differences",
+     [Arg("differences", DIFFERENCES, lambda w, v: array_kind(v)),
+      Arg("scale", OMIT, lambda w, v: array_kind(np.ones(4), nullable=True))],
+     lambda **kw: _lang().describe_differences(**kw), examples=30,
+     requires=("language.describe_differences",))  # fmt: skip
+
+spec(LAYER, "language.LanguageTask.sentences",
+     [Arg("meanings", np.array([[0, 1], [3, -1]]), lambda w, v: array_kind(v)), RNG,
+      Arg("split", OMIT, lambda w, v: bad(["test", None, 3], ["hard"]))],
+     lambda **kw: _lang().DRIVER_LANGUAGE.sentences(**kw), examples=30,
+     requires=("language.DRIVER_LANGUAGE",))  # fmt: skip
+
+spec(LAYER, "language.language_pairs",
+     [Arg("features", lambda w: np.random.default_rng(1).normal(size=(6, 4)),
+          lambda w, v: array_kind(v)),
+      Arg("n_pairs", 5, int_kind(1, high=10**6, huge=False)), RNG,
+      Arg("split", OMIT, lambda w, v: bad(["test", None], ["heldout"]))],
+     lambda features, n_pairs, rng, **kw: _lang().language_pairs(
+         features, _lang().DRIVER_LANGUAGE, n_pairs, rng, **kw),
+     examples=30, requires=("language.language_pairs",))  # fmt: skip
+
+spec(LAYER, "language.driver_step_inputs",
+     [Arg("states", lambda w: np.zeros((2, 51, 4)), lambda w, v: array_kind(v))],
+     lambda **kw: _lang().driver_step_inputs(**kw), examples=20,
+     requires=("language.driver_step_inputs",))  # fmt: skip
+
+spec(LAYER, "language.improve",
+     [Arg("latents", lambda w: np.eye(3), lambda w, v: array_kind(v)),
+      Arg("current", 0, lambda w, v: index_kind(3)),
+      Arg("sentence_latent", lambda w: np.array([0.0, 1.0, 0.0]), lambda w, v: array_kind(v)),
+      Arg("candidates", OMIT, int_kind(1, nullable=True))],
+     lambda **kw: _lang().improve(**kw), examples=30, requires=("language.improve",))  # fmt: skip
+
+spec(LAYER, "language.SentenceGrounding.comparisons",
+     [Arg("pairs", _pairs_features, lambda w, v: array_kind(v)),
+      Arg("sentences", ["Drive faster.", "Stay in your lane."], _sentences2(("sentences",))),
+      Arg("beta", OMIT, float_kind(0.0, low_open=True))],
+     lambda **kw: grounding().comparisons(**kw), examples=40,
+     requires=("language.SentenceGrounding",))  # fmt: skip
+
+spec(LAYER, "language.SentenceGrounding.scores",
+     [Arg("pairs", _pairs_features, lambda w, v: array_kind(v)),
+      Arg("sentences", ["Drive faster.", "Stay in your lane."], _sentences2(("sentences",)))],
+     lambda **kw: grounding().scores(**kw), examples=30,
+     requires=("language.SentenceGrounding",))  # fmt: skip
+
+spec(LAYER, "language.SentenceGrounding",
+     [Arg("weights", lambda w: np.zeros((384, 2)) + 0.01, lambda w, v: array_kind(v)),
+      Arg("bias", lambda w: np.array([0.1, -0.1]), lambda w, v: array_kind(v)),
+      Arg("feature_names", ("a", "b"), lambda w, v: bad([("a",), (1, 2), None], [["a", "b"]])),
+      Arg("vocabulary", ["Go.", "Stop."], _sentences2(("vocabulary",)))],
+     lambda **kw: _lang().SentenceGrounding(**kw), examples=30,
+     requires=("language.SentenceGrounding",))  # fmt: skip
+
+spec(LAYER, "language.LatentSpace.scores",
+     [Arg("latents", lambda w: np.random.default_rng(2).normal(size=(4, 3)),
+          lambda w, v: array_kind(v)),
+      Arg("pairs", lambda w: np.array([[0, 1], [3, 2]]), _groups),
+      Arg("sentences", list(TEXTS[:2]), _sentences2(("sentences",)))],
+     lambda **kw: space().scores(**kw), examples=30,
+     requires=("language.LatentSpace",))  # fmt: skip

@@ -33,6 +33,8 @@ def _loaded():
     torch.set_num_threads(1)
     fuzz_specs_language.fitted()
     fuzz_specs_language.task()
+    fuzz_specs_language.grounding()
+    fuzz_specs_language.space()
 
 
 globals().update(make_tests("language"))

@@ -23,6 +23,11 @@ from rewardlearn.active.critiques import (
     information_gain_query,
     select_critique_query,
 )
+from rewardlearn.active.language_experiment import (
+    FeedbackCurves,
+    language_vs_comparisons,
+    simulated_sentences,
+)
 from rewardlearn.active.selection import ActiveLearner, acquisition_function, score, select
 from rewardlearn.active.state_queries import StateRisk, active_var
 
@@ -32,6 +37,7 @@ __all__ = [
     "CRITIQUE_STRATEGIES",
     "ActiveLearner",
     "CritiqueRun",
+    "FeedbackCurves",
     "StateRisk",
     "acquisition_function",
     "active_var",
@@ -42,6 +48,7 @@ __all__ = [
     "critique_loop",
     "disagreement",
     "information_gain_query",
+    "language_vs_comparisons",
     "max_entropy",
     "mutual_information",
     "optimise_pair",
@@ -52,6 +59,7 @@ __all__ = [
     "select",
     "select_batch",
     "select_critique_query",
+    "simulated_sentences",
     "thompson",
     "volume_removal",
     "volume_removal_rss17",

@@ -127,7 +127,7 @@ class SentenceGrounding:
         pairs = self._pairs(pairs)
         directions = self.directions(sentences)
         if len(directions) != len(pairs):
-            raise ValueError(f"sentences: expected {len(pairs)}, one per pair")
+            raise ValueError(f"sentences, pairs: expected one sentence per pair ({len(pairs)})")
         return np.einsum("md,md->m", directions, pairs[:, 1] - pairs[:, 0])
 
     def _pairs(self, pairs) -> np.ndarray:
@@ -152,7 +152,8 @@ class SentenceGrounding:
         sentences = check_sentences(sentences)
         if len(sentences) != len(pairs):
             raise ValueError(
-                f"sentences: expected {len(pairs)}, one per pair, got {len(sentences)}"
+                f"sentences, pairs: expected one sentence per pair ({len(pairs)}), "
+                f"got {len(sentences)}"
             )
         said = self.directions(sentences)
         vocabulary = self.vocabulary_directions()

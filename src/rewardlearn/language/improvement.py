@@ -29,6 +29,14 @@ from rewardlearn.language.phrases import LanguageTask, describe_differences
 __all__ = ["ImprovementCurve", "improve", "improvement_curve"]
 
 
+def _unit_rows(vectors: np.ndarray) -> np.ndarray:
+    """Rows scaled to unit length (zero rows stay zero), without overflow for huge values."""
+    peak = np.max(np.abs(vectors), axis=1, keepdims=True)
+    scaled = vectors / np.where(peak > 0, peak, 1.0)
+    norms = np.linalg.norm(scaled, axis=1, keepdims=True)
+    return scaled / np.where(norms > 0, norms, 1.0)
+
+
 def improve(latents, current: int, sentence_latent, *, candidates: int | None = None) -> int:
     """The index of the pool trajectory the sentence asks for (see the module's formula).
 
@@ -48,9 +56,12 @@ def improve(latents, current: int, sentence_latent, *, candidates: int | None = 
     if not 0 <= current < len(latents) or len(latents) < 2:
         raise ValueError(f"current: expected an index into {len(latents)} (>= 2) trajectories")
     candidates = check_optional_positive_int(candidates, "candidates")
-    difference = latents - latents[current]
-    distance = np.linalg.norm(difference, axis=1)
-    score = difference @ z / np.maximum(distance, 1e-12)
+    difference = _unit_rows(latents - latents[current])  # rescaled first: no overflow
+    z = _unit_rows(z[None])[0]
+    offset = latents - latents[current]
+    peak = np.max(np.abs(offset))
+    distance = np.linalg.norm(offset / (peak if peak > 0 else 1.0), axis=1)  # its ranking
+    score = difference @ z
     score[current] = -np.inf
     if candidates is not None and candidates < len(latents) - 1:
         distance[current] = np.inf

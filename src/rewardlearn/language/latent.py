@@ -137,8 +137,8 @@ class LatentSpace:
         sentences = check_sentences(sentences)
         if len(sentences) != len(pairs) or len(pairs) < 2:
             raise ValueError(
-                f"sentences: expected one per pair and at least 2 pairs, got {len(sentences)} "
-                f"sentences for {len(pairs)} pairs"
+                "sentences, pairs: expected one sentence per pair and at least 2 pairs, "
+                f"got {len(sentences)} sentences for {len(pairs)} pairs"
             )
         labels = self._labels(labels, sentences)
         rng = as_rng(self.random_state)
@@ -223,7 +223,9 @@ class LatentSpace:
         pairs = check_pairs(pairs, len(latents))
         z = self.sentence_latents(sentences)
         if len(z) != len(pairs):
-            raise ValueError(f"sentences: expected {len(pairs)}, one per pair, got {len(z)}")
+            raise ValueError(
+                f"sentences, pairs: expected one sentence per pair ({len(pairs)}), got {len(z)}"
+            )
         difference = latents[pairs[:, 1]] - latents[pairs[:, 0]]
         norms = np.maximum(np.linalg.norm(difference, axis=1), 1e-12)
         return np.einsum("mk,mk->m", difference, z) / norms

@@ -20,12 +20,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rewardlearn._validation import as_float_array, as_rng
+from rewardlearn._validation import as_float_array, as_rng, check_positive_int
 
 __all__ = [
     "DRIVER_LANGUAGE",
     "REACHER_LANGUAGE",
     "LanguageTask",
+    "check_meanings",
     "describe_differences",
     "expand",
     "meaning_directions",
@@ -103,12 +104,28 @@ class LanguageTask:
 
     def sentences(self, meanings, rng=None, split: str = "train") -> list[str]:
         """One paraphrase of each meaning ``(m, 2)``, drawn uniformly from ``split``."""
+        rows = check_meanings(meanings, self.n_features)
+        if split not in SPLITS:
+            raise ValueError(f"split: expected one of {SPLITS}, got {split!r}")
         rng = as_rng(rng)
-        rows = np.asarray(meanings).reshape(-1, 2)
         return [
             str(rng.choice(self.paraphrases(feature, sign, split)))
             for feature, sign in rows.tolist()
         ]
+
+
+def check_meanings(meanings, n_features: int, name: str = "meanings") -> np.ndarray:
+    """``meanings`` as an ``(m, 2)`` int64 array of (feature in [0, d), sign +1 or -1)."""
+    array = np.asarray(meanings) if not isinstance(meanings, (str, bytes)) else np.array(None)
+    if array.ndim == 1 and array.shape == (2,):
+        array = array[None]
+    if array.dtype.kind not in "iu" or array.ndim != 2 or array.shape[1] != 2:
+        raise ValueError(f"{name}: expected an (m, 2) array of integer (feature, sign) rows")
+    if array.size and (array[:, 0].min() < 0 or array[:, 0].max() >= n_features):
+        raise ValueError(f"{name}: expected features in [0, {n_features})")
+    if not np.all(np.isin(array[:, 1], (-1, 1))):
+        raise ValueError(f"{name}: expected signs +1 or -1")
+    return array.astype(np.int64)
 
 
 def describe_differences(differences, scale=None) -> np.ndarray:
@@ -132,7 +149,8 @@ def describe_differences(differences, scale=None) -> np.ndarray:
 
 def meaning_directions(meanings, n_features: int) -> np.ndarray:
     """``(m, d)`` unit feature-space direction of each meaning ``(m, 2)``."""
-    rows = np.asarray(meanings).reshape(-1, 2)
+    n_features = check_positive_int(n_features, "n_features")
+    rows = check_meanings(meanings, n_features)
     directions = np.zeros((len(rows), n_features))
     directions[np.arange(len(rows)), rows[:, 0]] = rows[:, 1]
     return directions
