@@ -12,7 +12,8 @@ Comparative language feedback (Yang et al., CoRL 2024):
 
 - :class:`LanguageTask`, :data:`DRIVER_LANGUAGE`, :data:`REACHER_LANGUAGE` (``phrases``): the
   meanings of a task's sentences, training wording and held-out paraphrases.
-- :func:`driver_trajectories`, :func:`language_pairs` (``comparative_data``): trajectories
+- :func:`driver_trajectories`, :func:`language_pairs` (``comparative_data``),
+  :func:`reacher_trajectories` (``reacher_data``, needs ``gymnasium[mujoco]``): trajectories
   and what a simulated person says about their pairs.
 - :class:`LatentSpace` (``latent``): trajectory and sentence encoders in one latent space,
   trained contrastively.
@@ -49,6 +50,7 @@ from rewardlearn.language.phrases import (
     expand,
     meaning_directions,
 )
+from rewardlearn.language.reacher_data import reacher_trajectories
 from rewardlearn.language.selection import disagreement, select_to_rank
 from rewardlearn.language.text_task import (
     ATTRIBUTES,
@@ -104,6 +106,7 @@ __all__ = [
     "make_text_task",
     "meaning_directions",
     "rank_responses",
+    "reacher_trajectories",
     "select_to_rank",
     "text_attributes",
 ]
