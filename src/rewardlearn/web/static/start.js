@@ -8,6 +8,7 @@ const LABELS = {
   critique: "Mark the bad steps of a path",
   estop: "Stop the robot where it goes wrong",
   demonstration: "Show the path yourself",
+  language: "Say in a sentence how B should differ from A",
 };
 
 let participant = null;
