@@ -198,3 +198,29 @@ def test_improve_refuses_bad_arguments():
         improve(latents, 3, np.ones(3))
     with pytest.raises(TypeError, match="current"):
         improve(latents, 1.0, np.ones(3))
+
+
+def test_a_neural_reward_learns_from_sentences(encoder, trajectories):
+    import torch
+
+    from rewardlearn.active.language_experiment import simulated_sentences
+
+    _, features = trajectories
+    rng = np.random.default_rng(0)
+    weights = np.array([0.5, -0.6, 0.3, -0.55])
+    index = rng.integers(0, len(features), size=(300, 2))
+    pairs = features[index[index[:, 0] != index[:, 1]]]
+    sentences = simulated_sentences(pairs, weights, DRIVER_LANGUAGE, beta=2.0, rng=1)
+    said = driver_grounding(encoder).comparisons(pairs, sentences, beta=2.0)
+    torch.manual_seed(0)
+    model = torch.nn.Sequential(torch.nn.Linear(4, 16), torch.nn.Tanh(), torch.nn.Linear(16, 1))
+    optimiser = torch.optim.Adam(model.parameters(), lr=0.02)
+    imagined = torch.as_tensor(pairs[:, :1] + said.options, dtype=torch.float32)  # (m, K, 4)
+    for _ in range(50):  # a few full-batch steps: the imagined trajectories are few and noisy
+        loss = -said.torch_log_likelihood(model(imagined)[..., 0]) / len(pairs)
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+    with torch.no_grad():
+        learned = model(torch.as_tensor(features, dtype=torch.float32))[:, 0].numpy()
+    assert np.corrcoef(learned, features @ weights)[0, 1] >= 0.7

@@ -77,7 +77,9 @@ class LanguageComparison(Choice):
     """Sentences said about pairs of trajectories, each a choice among the candidate sentences.
 
     Build items from pairs and sentence directions with :meth:`from_pairs`; the options
-    are the imagined changes of the module's formula.
+    are the imagined changes of the module's formula. A neural reward learns from the same
+    answers through :meth:`torch_log_likelihood`, given ``returns[j, k]`` its reward of the
+    imagined features ``Phi_A + options[j, k]``.
 
     Args:
         options: ``(m, K, d)`` imagined change ``c(u)`` of each of K candidate sentences for
