@@ -24,6 +24,7 @@ ANSWERS = {
     "critique": lambda k, query, domain: {"bad": [k % query["steps"]]},
     "estop": lambda k, query, domain: {"stop": k % query["steps"]},
     "demonstration": lambda k, query, domain: {"path": walk(domain, query["start"], 5)},
+    "language": lambda k, query, domain: {"sentence": ("Drive faster.", "Slow down.")[k % 2]},
 }
 
 

@@ -118,7 +118,8 @@ spec("humans", "SessionStore.add_query", [
 ], _store_call("add_query"), examples=30)  # fmt: skip
 
 SETTINGS = {"env": "gridworld", "particles": 20, "scoring_samples": 10, "queries": 3}
-KINDS = sorted(rl.humans.kinds.kind_names())  # every registered kind, ratings included
+KINDS = sorted(rl.humans.domains.make_domain("gridworld").query_kinds)  # every kind the grid
+# of SETTINGS offers, ratings included (language queries need the Driver domain)
 
 
 def _settings_kinds():

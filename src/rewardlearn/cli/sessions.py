@@ -26,7 +26,8 @@ def session_arguments(parser: argparse.ArgumentParser, command: str) -> None:
     parser.add_argument("--env", default="driver", metavar="NAME", help=env_help(command))
     parser.add_argument(
         "--query", default="comparison", choices=kind_names(), metavar="KIND",
-        help="kind of question; critique, estop and demonstration need a grid --env",
+        help="kind of question; critique, estop and demonstration need a grid --env, "
+        "language the driver --env and the language extra",
     )  # fmt: skip
     parser.add_argument(
         "--acquisition", default="mutual_information", choices=sorted(ACQUISITIONS), metavar="NAME",

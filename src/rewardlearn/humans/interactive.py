@@ -220,7 +220,8 @@ class SessionManager:
             answer: A JSON object: ``{"choice": 0 | 1 | "equal"}`` for comparisons,
                 ``{"choice": k}`` for choices, ``{"order": [...]}`` (best first) for rankings,
                 ``{"bad": [steps]}`` for critiques, ``{"stop": step or None}`` for E-stops,
-                ``{"path": [cells]}`` for demonstrations, or ``{"skip": True}`` for any.
+                ``{"path": [cells]}`` for demonstrations, ``{"sentence": text}`` for
+                language queries, or ``{"skip": True}`` for any.
 
         Raises:
             UnknownSessionError: For a token that does not exist.
