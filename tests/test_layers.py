@@ -24,6 +24,7 @@ LAYERS = [
     ("active",),
     ("algorithms", "teaching"),
     ("plotting",),
+    ("sweep",),
     ("humans",),
     ("web",),
     ("cli",),

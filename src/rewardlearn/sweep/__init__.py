@@ -1,0 +1,1 @@
+"""Experiment sweeps: a TOML grid of cells run serially or as Ray tasks, stored resumably."""
