@@ -42,6 +42,7 @@ import numpy as np
 from rewardlearn._validation import as_float_array, as_rng
 from rewardlearn.feedback.base import Feedback, as_weights
 from rewardlearn.feedback.choices import Choice, Comparison, WeakComparison
+from rewardlearn.feedback.language import LanguageComparison
 
 __all__ = [
     "ACQUISITIONS",
@@ -186,7 +187,7 @@ def _is_softmax(query: Choice) -> bool:
     """Whether the answer probabilities are the softmax of :meth:`Choice.option_utilities`."""
     if type(query) is Comparison:
         return query.model == "bradley_terry"
-    return type(query) in (Choice, WeakComparison)
+    return type(query) in (Choice, WeakComparison, LanguageComparison)
 
 
 def _softmax_parts(query: Choice, W: np.ndarray):
