@@ -81,7 +81,7 @@ _PALETTE = ("#e9c46a", "#2a9d8f", "#e76f51", "#8ab17d", "#6d597a", "#f4a261", "#
 _COLOUR_NAMES = ("yellow", "teal", "coral", "green", "purple", "orange", "blue", "pink")
 _DRIVER_TASK = (
     "The orange robot car drives up the road; the blue car keeps straight on in the right "
-    "lane. Choose the driving you would rather have."
+    "lane. Go by how you would want the orange car to drive."
 )
 _GRID_TASK = (
     "The robot walks from the cell marked S across coloured cells. There is no right "
