@@ -7,9 +7,11 @@ import pytest
 
 from rewardlearn.humans import (
     AlreadyAnsweredError,
+    OutOfOrderAnswerError,
     SessionStore,
     UnknownQueryError,
     UnknownSessionError,
+    open_store,
 )
 
 
@@ -17,43 +19,43 @@ def pair(rng):
     return {"kind": "comparison", "features": rng.normal(size=(2, 3)).tolist()}
 
 
-def test_answers_survive_a_restart_and_the_session_resumes(tmp_path):
+def test_answers_survive_a_restart_and_the_session_resumes(store_location):
     rng = np.random.default_rng(0)
-    store = SessionStore(tmp_path / "sessions.db")
+    store = open_store(store_location)
+    assert isinstance(store, SessionStore)
     token = store.create_session({"env": "driver"})
     ids = [store.add_query(token, pair(rng)) for _ in range(5)]
     first = store.query(token, 0)
     store.answer(token, ids[0], 1)
     store.answer(token, ids[1], 0)
     store.close()
-    reopened = SessionStore(tmp_path / "sessions.db")
+    reopened = open_store(store_location)
     assert reopened.next_query(token) == 2
     assert [(i, a) for i, _, a in reopened.answers(token)] == [(0, 1), (1, 0)]
     assert reopened.query(token, 0) == first
     assert reopened.settings(token) == {"env": "driver"}
 
 
-def test_an_acknowledged_answer_is_on_disk_when_the_process_dies(tmp_path):
-    path = tmp_path / "sessions.db"
+def test_an_acknowledged_answer_is_on_disk_when_the_process_dies(store_location):
     script = f"""
 import os
-from rewardlearn.humans import SessionStore
-store = SessionStore({str(path)!r})
+from rewardlearn.humans import open_store
+store = open_store({store_location!r})
 token = store.create_session()
 q = store.add_query(token, {{"kind": "comparison"}})
 store.answer(token, q, 1)
 print(token, flush=True)
-os._exit(1)  # no close, no cleanup
+os.kill(os.getpid(), signal.SIGKILL)  # no close, no cleanup, no commit after the fact
 """
-    token = subprocess.run(
-        [sys.executable, "-c", script], capture_output=True, text=True
-    ).stdout.strip()
-    assert [a for _, _, a in SessionStore(path).answers(token)] == [1]
+    script = script.replace("import os", "import os, signal")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert done.returncode == -9, done.stderr
+    assert [a for _, _, a in open_store(store_location).answers(done.stdout.strip())] == [1]
 
 
-def test_bad_requests_change_nothing(tmp_path):
+def test_bad_requests_change_nothing(store_location):
     rng = np.random.default_rng(1)
-    store = SessionStore(tmp_path / "sessions.db")
+    store = open_store(store_location)
     token = store.create_session()
     query_id = store.add_query(token, pair(rng))
     with pytest.raises(UnknownSessionError):
@@ -62,19 +64,30 @@ def test_bad_requests_change_nothing(tmp_path):
         store.answer(token, 99, 0)
     with pytest.raises(UnknownQueryError):
         store.answer(token, "0", 0)  # ids are integers, not strings that look like them
+    with pytest.raises(UnknownSessionError):
+        store.answer("no\x00such", query_id, 0)
+    with pytest.raises(UnknownQueryError):
+        store.answer(token, 2**63, 0)
     with pytest.raises(ValueError):
         store.answer(token, query_id, float("nan"))  # not JSON
+    later = store.add_query(token, pair(rng))
+    with pytest.raises(OutOfOrderAnswerError):
+        store.answer(token, later, 0)
+    assert store.add_query(token, pair(rng), expected_id=2) is None  # query 0 is unanswered
     store.answer(token, query_id, 0)
     with pytest.raises(AlreadyAnsweredError):
         store.answer(token, query_id, 1)  # a replay
     assert [a for _, _, a in store.answers(token)] == [0]
     assert store.n_answers(token) == 1
+    assert store.add_query(token, pair(rng), expected_id=1) is None  # id 1 is taken
+    assert store.next_query(token) == 1
     assert len(store.create_session()) >= 43  # 256 random bits, URL-safe
     assert len(set(store.sessions())) == 2
+    assert store.check() == []
 
 
-def test_concurrent_answers_are_neither_lost_nor_duplicated(tmp_path):
-    store = SessionStore(tmp_path / "sessions.db")
+def test_concurrent_answers_are_neither_lost_nor_duplicated(store_location):
+    store = open_store(store_location)
     rng = np.random.default_rng(3)
     sessions = []
     for _ in range(50):
@@ -106,12 +119,12 @@ def test_concurrent_answers_are_neither_lost_nor_duplicated(tmp_path):
         assert store.next_query(token) is None
 
 
-def test_two_processes_on_one_store_add_one_next_query(tmp_path):
+def test_two_processes_on_one_store_add_one_next_query(store_location):
     from rewardlearn.humans import SessionManager
 
-    path, settings = tmp_path / "sessions.db", {"env": "gridworld", "particles": 50}
-    serving = SessionManager(SessionStore(path), settings)
-    asking = SessionManager(SessionStore(path), settings)  # rewardlearn ask on the same file
+    path, settings = store_location, {"env": "gridworld", "particles": 50}
+    serving = SessionManager(open_store(path), settings)
+    asking = SessionManager(open_store(path), settings)  # rewardlearn ask on the same file
     token = serving.create()
     asking.state(token)
     serving.store.answer(token, 0, {"choice": 0})  # committed; no next query yet
@@ -120,7 +133,7 @@ def test_two_processes_on_one_store_add_one_next_query(tmp_path):
     added = serving._ensure_query(token, first)
     assert asking._ensure_query(token, second) == added  # found, not added again
     assert [i for i, _ in serving.store.queries(token)] == [0, 1]
-    fresh = SessionManager(SessionStore(path), settings)
+    fresh = SessionManager(path, settings)
     state = fresh.answer(token, added, {"choice": 1})
     assert state["answered"] == 2 and state["query"]["id"] == 2
     assert serving.state(token) == state  # the other process catches up

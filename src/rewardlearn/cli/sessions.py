@@ -4,7 +4,10 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import errno
+import json
+import os
 import socket
 import urllib.parse
 from collections.abc import Iterator
@@ -13,9 +16,36 @@ from pathlib import Path
 from rewardlearn.cli.common import DEFAULT_DB, UsageError, existing_file, flag_message
 from rewardlearn.cli.envnames import env_help, resolve_env
 
-__all__ = ["ask", "checked_settings", "export", "serve", "session_arguments", "session_settings"]
+__all__ = [
+    "ask",
+    "checked_settings",
+    "export",
+    "serve",
+    "session_arguments",
+    "session_settings",
+    "store_location",
+    "worker_app",
+]
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
+WORKER_CONFIG = "REWARDLEARN_SERVE_WORKER"  # how ``serve --workers N`` tells its processes
+
+
+def store_location(value: str | os.PathLike) -> Path | str:
+    """A ``--db`` value: a ``postgresql://`` URL (as a str), else the path of an SQLite file.
+
+    A URL that argparse already made a ``Path`` (one of its slashes folded) is restored.
+    """
+    from rewardlearn.humans.store_postgres import is_url, url
+
+    return url(os.fspath(value)) if is_url(os.fspath(value)) else Path(value)
+
+
+def _shown(db: Path | str) -> str:
+    """The ``--db`` value for messages: a URL without its password."""
+    from rewardlearn.humans.store_postgres_db import describe
+
+    return str(db) if isinstance(db, Path) else describe(db)
 
 
 def session_arguments(parser: argparse.ArgumentParser, command: str) -> None:
@@ -46,7 +76,16 @@ def session_arguments(parser: argparse.ArgumentParser, command: str) -> None:
         "are expected to tell most about the reward) or posterior_sample (one posterior "
         "sample's greedy path); default: information_gain",
     )  # fmt: skip
-    parser.add_argument("--db", type=Path, default=Path(DEFAULT_DB), help="the session store")
+    parser.add_argument(
+        "--db", type=store_location, default=Path(DEFAULT_DB), metavar="FILE|URL",
+        help="the session store: an SQLite file, or postgresql://user@host:port/dbname "
+        "(pip install 'rewardlearn[postgres]') for many server processes",
+    )  # fmt: skip
+    if command == "serve":
+        parser.add_argument(
+            "--workers", type=int, default=1, metavar="N",
+            help="server processes sharing the port and the store (default 1)",
+        )  # fmt: skip
 
 
 def session_settings(arguments: argparse.Namespace) -> dict:
@@ -77,8 +116,14 @@ def checked_settings(arguments: argparse.Namespace, command: str) -> dict:
 
 
 @contextlib.contextmanager
-def new_store_removed_on_failure(path: Path) -> Iterator[None]:
-    """Delete the store at ``path`` if this block made it, failed, and left it empty."""
+def new_store_removed_on_failure(path: Path | str) -> Iterator[None]:
+    """Delete the store at ``path`` if this block made it, failed, and left it empty.
+
+    A PostgreSQL store (a URL) is left as it is: its tables may serve other processes.
+    """
+    if not isinstance(path, Path):
+        yield
+        return
     made = not path.exists()
     try:
         yield
@@ -148,6 +193,9 @@ def serve(arguments: argparse.Namespace) -> int:
         settings = dict(study.settings)
     else:
         settings = checked_settings(arguments, "serve")
+    workers = getattr(arguments, "workers", 1)
+    if workers < 1:
+        raise UsageError(f"--workers: expected 1 or more server processes, got {workers}")
     port = listening_port(arguments.host, arguments.port)
     host = f"[{arguments.host}]" if ":" in arguments.host else arguments.host
     where = f"http://{host}:{port}/"
@@ -155,12 +203,17 @@ def serve(arguments: argparse.Namespace) -> int:
         SessionManager(arguments.db, settings).store.close()
         if arguments.host not in LOOPBACK:
             print(f"warning: listening on {arguments.host}, reachable from other machines")
-        print(f"rewardlearn serve: {where} (sessions in {arguments.db}); Ctrl-C stops", flush=True)
+        processes = f", {workers} processes" if workers > 1 else ""
+        print(f"rewardlearn serve: {where} (sessions in {_shown(arguments.db)}{processes}); "
+              "Ctrl-C stops", flush=True)  # fmt: skip
         if study is not None:
             key = urllib.parse.quote(study.experimenter_key, safe="")
             print(f"experimenter page: {where}experimenter?key={key}", flush=True)
         try:
-            serve_page(arguments.db, settings, host=arguments.host, port=port, study=study)
+            if workers > 1:
+                _serve_workers(arguments, settings, port, study, workers)
+            else:
+                serve_page(arguments.db, settings, host=arguments.host, port=port, study=study)
         except SystemExit as stop:  # uvicorn exits when it cannot listen after all
             if stop.code not in (0, None):
                 raise UsageError(f"--port: could not listen on {arguments.host}:{port}") from None
@@ -168,10 +221,55 @@ def serve(arguments: argparse.Namespace) -> int:
     return 0
 
 
+def _serve_workers(arguments, settings: dict, port: int, study, workers: int) -> None:
+    """Run ``workers`` server processes under uvicorn's supervisor, on one listening socket.
+
+    uvicorn binds the socket once, hands it to each process it spawns, restarts a process
+    that dies, and stops them all on Ctrl-C. Each process builds its own app (and its own
+    connections to the store) with :func:`worker_app`, from what this one leaves in the
+    environment: the store, the settings and the study, its experimenter key included.
+    """
+    try:
+        import uvicorn
+    except ImportError as error:
+        raise ImportError(
+            f"serving needs the 'web' extra: pip install 'rewardlearn[web]' ({error})"
+        ) from None
+    config = {"db": str(arguments.db), "settings": settings, "host": arguments.host,
+              "study": None if study is None else dataclasses.asdict(study)}  # fmt: skip
+    previous = os.environ.get(WORKER_CONFIG)
+    os.environ[WORKER_CONFIG] = json.dumps(config)
+    try:
+        uvicorn.run(
+            "rewardlearn.cli.sessions:worker_app", factory=True, workers=workers,
+            host=arguments.host, port=port, log_level="warning", timeout_keep_alive=60,
+        )  # fmt: skip
+    finally:
+        if previous is None:
+            os.environ.pop(WORKER_CONFIG, None)
+        else:
+            os.environ[WORKER_CONFIG] = previous
+
+
+def worker_app():
+    """The app of one of ``serve --workers N``'s processes (uvicorn calls it in each)."""
+    from rewardlearn.humans.study import Study
+    from rewardlearn.web import create_app
+
+    config = json.loads(os.environ[WORKER_CONFIG])
+    study = None if config["study"] is None else Study(**config["study"])
+    loopback = ["127.0.0.1", "localhost", "[::1]", "::1"]  # as serve() allows on loopback
+    return create_app(
+        store_location(config["db"]), config["settings"], study=study,
+        allowed_hosts=loopback if config["host"] in LOOPBACK else None,
+    )  # fmt: skip
+
+
 def ask(arguments: argparse.Namespace) -> int:
     """``rewardlearn ask``: answer a session's queries in the terminal."""
     settings = checked_settings(arguments, "ask")
-    if arguments.session is not None and not arguments.db.exists():
+    if (arguments.session is not None and isinstance(arguments.db, Path)
+            and not arguments.db.exists()):  # fmt: skip
         raise UsageError(f"--db: no session store at {arguments.db} to resume --session from")
     with new_store_removed_on_failure(arguments.db):
         return _ask(arguments, settings)
@@ -188,9 +286,11 @@ def _ask(arguments: argparse.Namespace, settings: dict) -> int:
         try:
             manager.store.settings(arguments.session)
         except KeyError:
-            raise UsageError(f"--session: {arguments.db} has no session with this token") from None
+            raise UsageError(
+                f"--session: {_shown(arguments.db)} has no session with this token"
+            ) from None
     token = arguments.session or manager.create()
-    resume = f"rewardlearn ask --db {arguments.db} --session {token}"
+    resume = f"rewardlearn ask --db {_shown(arguments.db)} --session {token}"
     print(f"session {token}\n(resume later with: {resume})\n")
     state = manager.state(token)
     domain = manager.domain(token)
@@ -237,15 +337,16 @@ def _ask(arguments: argparse.Namespace, settings: dict) -> int:
 def export(arguments: argparse.Namespace) -> int:
     """``rewardlearn export``: a stored session as a feedback dataset."""
     from rewardlearn.data.io import atomic_write_text
-    from rewardlearn.humans import SessionManager, SessionStore
+    from rewardlearn.humans import SessionManager, open_store
 
-    if not arguments.db.exists():
-        raise ValueError(f"--db: no session store at {arguments.db}")
-    store = SessionStore(arguments.db, read_only=True)  # exporting never writes
+    db = store_location(arguments.db)  # a URL, though the option's type made it a Path
+    if isinstance(db, Path) and not db.exists():
+        raise ValueError(f"--db: no session store at {db}")
+    store = open_store(db, read_only=True)  # exporting never writes
     try:
         settings = store.settings(arguments.session)
     except KeyError:
-        raise ValueError(f"--session: {arguments.db} has no session with this token") from None
+        raise ValueError(f"--session: {_shown(db)} has no session with this token") from None
     manager = SessionManager(store, {k: settings[k] for k in ("env", "query") if k in settings})
     arguments.out.parent.mkdir(parents=True, exist_ok=True)
     atomic_write_text(arguments.out, manager.export(arguments.session))

@@ -4,6 +4,9 @@
 :class:`rewardlearn.algorithms.PreferenceRL`, each stored before it is acknowledged; the
 browser page it needs is :class:`rewardlearn.web.PersonTeacher`.
 
+Sessions live in an SQLite file (:class:`SessionStore`, the default) or, for many server
+processes, in PostgreSQL (:class:`PostgresSessionStore`); :func:`open_store` opens either.
+
 The simulated teachers of :mod:`rewardlearn.teachers` answer through the same interface and
 are re-exported here.
 """
@@ -18,6 +21,7 @@ from rewardlearn.humans.store import (
     UnknownQueryError,
     UnknownSessionError,
 )
+from rewardlearn.humans.store_postgres import PostgresSessionStore, open_store
 from rewardlearn.teachers import BoltzmannTeacher, BPrefAnswers, BPrefTeacher, PerfectTeacher
 
 __all__ = [
@@ -29,6 +33,7 @@ __all__ = [
     "InvalidAnswerError",
     "OutOfOrderAnswerError",
     "PerfectTeacher",
+    "PostgresSessionStore",
     "SegmentTeacher",
     "SessionManager",
     "SessionStore",
@@ -36,4 +41,5 @@ __all__ = [
     "TeacherClosedError",
     "UnknownQueryError",
     "UnknownSessionError",
+    "open_store",
 ]

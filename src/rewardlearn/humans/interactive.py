@@ -45,6 +45,7 @@ from rewardlearn.humans.store import (
     SessionStore,
     UnknownSessionError,
 )
+from rewardlearn.humans.store_postgres import open_store
 from rewardlearn.inference.particles import ParticleBelief, particle_belief
 
 __all__ = [
@@ -63,7 +64,7 @@ class SessionManager:
     Safe to share between threads; operations on one session are serialised.
 
     Args:
-        store: The session store (or a path to its SQLite file).
+        store: The session store (or a path to its SQLite file, or a ``postgresql://`` URL).
         defaults: Settings for sessions created without their own (see
             :data:`DEFAULT_SETTINGS`).
     """
@@ -73,7 +74,7 @@ class SessionManager:
             raise TypeError(
                 f"store: expected a SessionStore or a path to its file, got {type(store).__name__}"
             )
-        self.store = store if isinstance(store, SessionStore) else SessionStore(store)
+        self.store = store if isinstance(store, SessionStore) else open_store(store)
         if defaults is not None and not isinstance(defaults, dict):
             raise TypeError(f"defaults: expected a dict of settings, got {type(defaults).__name__}")
         try:

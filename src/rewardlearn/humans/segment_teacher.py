@@ -31,6 +31,7 @@ from rewardlearn.humans.store import (
     SessionStore,
     UnknownQueryError,
 )
+from rewardlearn.humans.store_postgres import open_store
 
 __all__ = ["SegmentTeacher", "TeacherClosedError", "UnknownPairError", "check_settings"]
 
@@ -95,7 +96,7 @@ class SegmentTeacher:
         self.ties, self.tie = ties, float(tie)
         self.max_frames, self.fps = int(max_frames), float(fps)
         self._owns_store = not isinstance(store, SessionStore)
-        self.store = SessionStore(store) if self._owns_store else store
+        self.store = open_store(store) if self._owns_store else store
         self._batches = SegmentBatches(self.store)
         self._changed = threading.Condition()
         self._batch: _Batch | None = None

@@ -78,6 +78,8 @@ class SessionStore:
         StoreError: For a file that cannot be opened or is not a whole session store.
     """
 
+    _VALID_ID = "typeof(query_id) = 'integer' AND query_id >= 0"  # a well-formed query id
+
     def __init__(
         self, path: str | os.PathLike, *, read_only: bool = False, timeout: float = 5.0
     ) -> None:
@@ -164,8 +166,8 @@ class SessionStore:
         that ask only for what is new, so it is an error, not something to skip.
         """
         n_queries, last_query, odd = db.execute(
-            "SELECT COUNT(*), MAX(query_id), COUNT(*) - COUNT(CASE WHEN typeof(query_id) = "
-            "'integer' AND query_id >= 0 THEN 1 END) FROM queries WHERE token = ?", (token,)
+            f"SELECT COUNT(*), MAX(query_id), COUNT(*) - COUNT(CASE WHEN {self._VALID_ID} "
+            "THEN 1 END) FROM queries WHERE token = ?", (token,)
         ).fetchone()  # fmt: skip
         n_answers, last_answer, orphans = db.execute(
             "SELECT COUNT(*), MAX(a.query_id), COUNT(*) - COUNT(q.query_id) FROM answers a "
@@ -366,6 +368,19 @@ class SessionStore:
         Reads the whole file (SQLite's ``quick_check``) and every record of every session;
         each message names what is wrong and what to do.
         """
+        found = self._file_problems()
+        if found:
+            return found
+        for token in self.sessions():
+            for read in (self.settings, self.queries, self.answers):
+                try:
+                    read(token)
+                except (StoreError, UnknownSessionError) as error:
+                    found.append(str(error))
+        return list(dict.fromkeys(found))
+
+    def _file_problems(self) -> list[str]:
+        """What SQLite's ``quick_check`` finds wrong with the file, one message each."""
         try:
             with self._snapshot() as db:
                 problems = [row[0] for row in db.execute("PRAGMA quick_check")]
@@ -374,11 +389,4 @@ class SessionStore:
         if problems != ["ok"]:
             return [f"session store {self.path} is corrupted ({problem}): restore it from a "
                     "backup" for problem in problems]  # fmt: skip
-        found = []
-        for token in self.sessions():
-            for read in (self.settings, self.queries, self.answers):
-                try:
-                    read(token)
-                except (StoreError, UnknownSessionError) as error:
-                    found.append(str(error))
-        return list(dict.fromkeys(found))
+        return []

@@ -43,6 +43,7 @@ from rewardlearn.humans.store import (
     UnknownQueryError,
     UnknownSessionError,
 )
+from rewardlearn.humans.store_postgres import open_store
 
 if TYPE_CHECKING:
     import fastapi
@@ -125,7 +126,7 @@ def create_app(
     """The FastAPI application.
 
     Args:
-        store: A :class:`SessionStore` or the path of its SQLite file.
+        store: A :class:`SessionStore`, the path of its SQLite file or a ``postgresql://`` URL.
         settings: Defaults of new sessions (``env``, ``query``, ``acquisition``, ``queries``,
             ...; see :data:`rewardlearn.humans.DEFAULT_SETTINGS`).
         allowed_hosts: Host names requests may address (others get a 400); None accepts
@@ -144,7 +145,7 @@ def create_app(
     if study is not None and not isinstance(study, Study):
         raise TypeError(f"study: expected a Study (load_study(path)), got {type(study).__name__}")
     if not isinstance(store, SessionStore):
-        store = SessionStore(store)
+        store = open_store(store)
     manager = SessionManager(store, settings if study is None else study.settings)
     defaults = manager.defaults
     kinds = query_kinds(
