@@ -23,6 +23,7 @@ def _run(arguments) -> int:
     from rewardlearn.cli.rewards import evaluate
     from rewardlearn.cli.rlhf import rlhf
     from rewardlearn.cli.sessions import ask, export, serve
+    from rewardlearn.cli.sweep import sweep
     from rewardlearn.cli.teach import teach
     from rewardlearn.cli.worlds import demo, irl, list_envs
 
@@ -30,6 +31,7 @@ def _run(arguments) -> int:
         "envs": lambda _: list_envs(), "demo": demo, "irl": irl, "evaluate": evaluate,
         "learn": learn_posterior, "experiment": experiment_active, "serve": serve,
         "ask": ask, "export": export, "imitate": imitate, "rlhf": rlhf, "teach": teach,
+        "sweep": sweep,
     }  # fmt: skip
     return commands[arguments.command](arguments)
 

@@ -42,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
     from rewardlearn.cli.deep import imitate_arguments
     from rewardlearn.cli.rlhf import rlhf_arguments
     from rewardlearn.cli.sessions import session_arguments
+    from rewardlearn.cli.sweep import add_sweep_parser
     from rewardlearn.cli.teach import add_teach_parser
     from rewardlearn.cli.worlds import ALGORITHMS, world_arguments
 
@@ -164,6 +165,7 @@ def build_parser() -> argparse.ArgumentParser:
     rlhf_arguments(_command(commands, "rlhf", "learn a reward and policy from a simulated "
                             "teacher's or a person's comparisons in a gymnasium env"))  # fmt: skip
     add_teach_parser(commands)
+    add_sweep_parser(commands)
 
     _command(commands, "envs", "list every --env name and what each command can do with it")
 
