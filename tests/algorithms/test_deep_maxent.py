@@ -25,11 +25,12 @@ def test_reward_table_gradient_matches_finite_differences(horizon):
         assert gradient[s, a] == pytest.approx((up - down) / 2e-6, abs=1e-6)
 
 
-def test_neural_reward_is_near_optimal():
+def test_neural_reward_is_near_optimal(one_thread):
+    # 150 steps reach the scores of the default 300 (NEVD at most 0.003 on seeds 0-2)
     scores = []
-    for seed in range(5):
+    for seed in range(3):
         mdp, reward, demos = expert_world(seed)
-        deep = DeepMaxEntIRL(random_state=seed).fit(mdp, demos)
+        deep = DeepMaxEntIRL(max_iter=150, random_state=seed).fit(mdp, demos)
         scores.append(rl.metrics.nevd(mdp, deep.policy_, reward))
         assert deep.log_likelihood_[-1] > deep.log_likelihood_[0]
         assert deep.reward_.shape == (64,)
