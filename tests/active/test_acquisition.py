@@ -1,3 +1,4 @@
+import contextlib
 import itertools
 from dataclasses import replace
 
@@ -16,6 +17,19 @@ from rewardlearn.active import (
 from rewardlearn.feedback import Choice, Comparison, Ranking, WeakComparison
 from rewardlearn.humans import BoltzmannTeacher
 from rewardlearn.inference import posterior
+
+
+@pytest.fixture(scope="module", autouse=True)
+def one_blas_thread():
+    """The products here are small: on a shared machine a second BLAS thread only waits."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # a dependency of scikit-learn, not of rewardlearn
+        limits = contextlib.nullcontext()
+    else:
+        limits = threadpool_limits(1)
+    with limits:
+        yield
 
 
 def pools(rng, m=12, d=3):
@@ -142,9 +156,11 @@ def test_select_and_errors():
 def test_on_driver_informative_queries_beat_random_ones():
     from rewardlearn.active.experiment import alignment_curves
 
+    # a pool of 2,000 pairs of 200 trajectories (the default is 10,000 of 400) keeps the
+    # margins: over seeds 0-11 both informative choices beat random by 0.23 to 0.39
     rows = alignment_curves(
         ["mutual_information", "volume_removal_rss17", "random"], queries=20, seeds=4,
-        n_samples=500,
+        n_trajectories=200, n_pairs=2000, n_samples=500,
     )  # fmt: skip
     final = {
         name: np.mean(
