@@ -59,7 +59,9 @@ async def crowd(port, acknowledged):
 
 def test_concurrent_people_lose_and_duplicate_nothing(tmp_path):
     db, port = tmp_path / "sessions.db", free_port()
-    server = start_server(db, port, "--queries", str(ANSWERS))
+    # random queries: what is checked is the store under concurrent answers, not the choice
+    # of query, and mutual information's scoring would take most of the server's time
+    server = start_server(db, port, "--queries", str(ANSWERS), "--acquisition", "random")
     acknowledged = {}
     try:
         asyncio.run(crowd(port, acknowledged))
