@@ -90,8 +90,14 @@ def _answer_until_done(db, token, seed, results, barrier):
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_two_processes_answering_one_session(tmp_path, seed):
-    total = 60
-    db = tmp_path / "sessions.db"
+    _two_processes_answer_one_session(tmp_path / "sessions.db", seed, total=60)
+
+
+def test_two_processes_answering_one_session_on_postgresql(postgres_url):
+    _two_processes_answer_one_session(postgres_url, 0, total=20)
+
+
+def _two_processes_answer_one_session(db, seed: int, *, total: int) -> None:
     token = SessionManager(db).create(queries=total, seed=seed, **SETTINGS)
     context = multiprocessing.get_context("spawn")
     results, barrier = context.Queue(), context.Barrier(2)

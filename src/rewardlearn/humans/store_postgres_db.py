@@ -108,6 +108,11 @@ def translate(error, where: str, *, unsaved: str | None = None, timeout: float =
             f"{store} is locked by another connection (waited {timeout:g} s): retry, or end "
             f"the transaction that holds it{lost}", retry=True,
         )  # fmt: skip
+    if not state and isinstance(error, psycopg.OperationalError):  # a refused connection
+        if "database" in text and "does not exist" in text:
+            state = "3D000"
+        elif "authentication failed" in text or "pg_hba.conf" in text or "role" in text:
+            state = "28000"
     if state in ("28000", "28P01"):
         return StoreError(f"{store} refused the login ({text}): check the user and password")
     if state == "3D000":
