@@ -216,14 +216,21 @@ def _estimator(method: str, seed: int):
     }[method]()
 
 
+def _alignment(mdp, weights) -> float:
+    """The cosine of learned and true weights; NaN for zero weights or tabular rewards."""
+    from rewardlearn import metrics
+
+    shaped = weights is not None and np.shape(weights) == mdp.true_weights.shape
+    if not shaped or not np.any(weights):  # the cosine of zero weights is undefined
+        return np.nan
+    return float(metrics.alignment(weights, mdp.true_weights))
+
+
 def _judged(mdp, policy, weights) -> dict:
     from rewardlearn import metrics
 
     truth = mdp.reward(mdp.true_weights)
-    aligned = np.nan
-    shaped = weights is not None and np.shape(weights) == mdp.true_weights.shape
-    if shaped and np.any(weights):  # the cosine of zero weights is undefined: NaN
-        aligned = float(metrics.alignment(weights, mdp.true_weights))
+    aligned = _alignment(mdp, weights)
     return {
         "nevd": float(metrics.nevd(mdp, policy, truth)),
         "evd": float(metrics.evd(mdp, policy, truth)),
@@ -367,7 +374,7 @@ def teaching_rows(seed: int, *, env: str, algo: str, learner: str, samples: int)
         rows.append({
             "step": k,
             "wrong_actions": float(metrics.fraction_wrong_actions(mdp, policy, truth)),
-            "alignment": float(metrics.alignment(weights, mdp.true_weights)),
+            "alignment": _alignment(mdp, weights),
             "pairs": int(sum(len(d) for d in shown)),
         })  # fmt: skip
     return rows
