@@ -1,9 +1,9 @@
 import pytest
+from sweep_helpers import small_sweep
 
 from rewardlearn.sweep.config import parse_config
 from rewardlearn.sweep.runner import run_sweep
 from rewardlearn.sweep.store import load_results
-from sweep_helpers import small_sweep
 
 
 @pytest.fixture(scope="session")

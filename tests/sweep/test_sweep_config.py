@@ -1,12 +1,12 @@
 import sys
 
 import pytest
+from sweep_helpers import small_sweep
 
 from rewardlearn.sweep.config import Cell, cell_id, load_config, parse_config
 from rewardlearn.sweep.experiments import Parameter, check_parameters, register_experiment
 from rewardlearn.sweep.runner import run_sweep
 from rewardlearn.sweep.store import write_cell
-from sweep_helpers import small_sweep
 
 
 def test_grid_runs_and_seeds_make_cells(tmp_path):
@@ -16,8 +16,13 @@ def test_grid_runs_and_seeds_make_cells(tmp_path):
     cells = config.cells()
     assert len(cells) == (3 * 2 + 1) * 3
     assert len({cell.id for cell in cells}) == len(cells)
-    assert cells[0].parameters == {"env": "FeatureGrid-5x5-v0", "method": "lp",
-                                   "demos": 1, "horizon": 10, "beta": 10.0}
+    assert cells[0].parameters == {
+        "env": "FeatureGrid-5x5-v0",
+        "method": "lp",
+        "demos": 1,
+        "horizon": 10,
+        "beta": 10.0,
+    }
     assert config.seeds == (0, 1, 2) and config.out == tmp_path
 
 
@@ -57,8 +62,8 @@ def test_faults_name_the_toml_key(tmp_path, change, key):
     change(document)
     with pytest.raises(ValueError) as error:
         parse_config(document)
-    assert str(error.value).startswith(f"{key}:") or str(error.value).startswith(f"{key}."), (
-        str(error.value)
+    assert str(error.value).startswith(f"{key}:") or str(error.value).startswith(f"{key}."), str(
+        error.value
     )
 
 
@@ -66,16 +71,21 @@ def test_an_experiments_own_check_names_the_key(tmp_path):
     document = {"sweep": {"experiment": "active"}, "grid": {"acquisition": ["bogus"]}}
     with pytest.raises(ValueError, match=r"^grid\.acquisition: unknown 'bogus'"):
         parse_config(document)
-    document = {"sweep": {"experiment": "active"}, "parameters": {"query": "state"},
-                "grid": {"acquisition": ["mutual_information"]}}
+    document = {
+        "sweep": {"experiment": "active"},
+        "parameters": {"query": "state"},
+        "grid": {"acquisition": ["mutual_information"]},
+    }
     with pytest.raises(ValueError, match=r"^grid\.acquisition: .*cannot choose state"):
         parse_config(document)
 
 
 def test_load_config_reads_toml(tmp_path):
     path = tmp_path / "sweep.toml"
-    path.write_text('[sweep]\nexperiment = "teaching"\nseeds = [4, 9]\n[grid]\n'
-                    'learner = ["mmp", "lp"]\n', encoding="utf-8")
+    path.write_text(
+        '[sweep]\nexperiment = "teaching"\nseeds = [4, 9]\n[grid]\nlearner = ["mmp", "lp"]\n',
+        encoding="utf-8",
+    )
     config = load_config(path, out=tmp_path / "elsewhere")
     assert [c.seed for c in config.cells()] == [4, 9, 4, 9]
     assert config.out == tmp_path / "elsewhere" and config.source["sweep"]["seeds"] == [4, 9]
@@ -126,10 +136,14 @@ def test_without_ray_the_ray_runner_says_how_to_install_it(tmp_path, monkeypatch
 
 
 def test_a_registered_experiment_is_checked(tmp_path):
-    register_experiment("twice", lambda seed, *, k: [{"step": 0, "value": 2.0 * k + seed}],
-                        {"k": Parameter(1, minimum=0)})
-    config = parse_config({"sweep": {"experiment": "twice", "seeds": 2, "out": str(tmp_path)},
-                           "grid": {"k": [0, 3]}})
+    register_experiment(
+        "twice",
+        lambda seed, *, k: [{"step": 0, "value": 2.0 * k + seed}],
+        {"k": Parameter(1, minimum=0)},
+    )
+    config = parse_config(
+        {"sweep": {"experiment": "twice", "seeds": 2, "out": str(tmp_path)}, "grid": {"k": [0, 3]}}
+    )
     assert [c.parameters for c in config.cells()] == [{"k": 0}, {"k": 0}, {"k": 3}, {"k": 3}]
     with pytest.raises(ValueError, match=r"grid\.k: expected at least 0"):
         parse_config({"sweep": {"experiment": "twice"}, "grid": {"k": [-1]}})

@@ -2,16 +2,20 @@ import json
 
 import numpy as np
 import pytest
+from sweep_helpers import by_cell, small_sweep
 
 import rewardlearn as rl
-from rewardlearn.sweep.experiments import check_parameters, get_experiment
 from rewardlearn.sweep import parallel
 from rewardlearn.sweep.config import parse_config
-from rewardlearn.sweep.experiments import Parameter, register_experiment
+from rewardlearn.sweep.experiments import (
+    Parameter,
+    check_parameters,
+    get_experiment,
+    register_experiment,
+)
 from rewardlearn.sweep.runner import run_sweep
 from rewardlearn.sweep.store import cell_path, finished_cells, load_results, read_cell
 from rewardlearn.sweep.summary import metric_columns, plot_metric, summarise, write_summary_csv
-from sweep_helpers import by_cell, small_sweep
 
 
 def test_every_cell_is_stored_once_with_its_versions(serial_results):
@@ -19,8 +23,18 @@ def test_every_cell_is_stored_once_with_its_versions(serial_results):
     assert len(finished_cells(config.out)) == 18 == len(config.cells())
     assert table.num_rows == 18  # one demonstration: one step per cell
     assert len(by_cell(table)) == 18
-    assert set(table.column_names) >= {"cell_id", "experiment", "setting", "seed", "step",
-                                       "method", "env", "nevd", "alignment", "versions"}
+    assert set(table.column_names) >= {
+        "cell_id",
+        "experiment",
+        "setting",
+        "seed",
+        "step",
+        "method",
+        "env",
+        "nevd",
+        "alignment",
+        "versions",
+    }
     versions = json.loads(table["versions"][0].as_py())
     assert set(versions) >= {"rewardlearn", "numpy", "scipy", "python", "ray"}
     _, about = read_cell(cell_path(config.out, config.cells()[0]))
@@ -33,14 +47,11 @@ def test_a_sweep_stopped_after_k_cells_resumes(serial_results, tmp_path):
     assert (first.ran, first.left, first.complete) == (5, 13, False)
     (tmp_path / "cells" / ".abc.tmp").write_bytes(b"half a file")  # a crash while writing
 
-    class Interrupted(Exception):
-        pass
-
     def interrupt(done, total):
         if done == 4:
-            raise Interrupted  # as Ctrl-C in the driver would
+            raise KeyboardInterrupt  # Ctrl-C in the driver, after the fourth cell
 
-    with pytest.raises(Interrupted):
+    with pytest.raises(KeyboardInterrupt):
         run_sweep(config, progress=interrupt)
     assert len(finished_cells(tmp_path)) == 9
     last = run_sweep(config)
@@ -70,8 +81,11 @@ def test_summary_mean_interval_and_iqm(serial_results, tmp_path):
     rows = summarise(table, ["evd"])
     assert len(rows) == 6 and {r["n"] for r in rows} == {3}
     row = next(r for r in rows if r["method"] == "mmp" and r["env"] == "FeatureGrid-5x5-v0")
-    values = [r["evd"] for r in table.to_pylist()
-              if r["method"] == "mmp" and r["env"] == "FeatureGrid-5x5-v0"]
+    values = [
+        r["evd"]
+        for r in table.to_pylist()
+        if r["method"] == "mmp" and r["env"] == "FeatureGrid-5x5-v0"
+    ]
     assert row["mean"] == pytest.approx(np.mean(values))
     low, high = stats.t.interval(0.95, 2, loc=np.mean(values), scale=stats.sem(values))
     assert (row["ci_low"], row["ci_high"]) == pytest.approx((low, high))
@@ -86,8 +100,10 @@ def test_cli_serial_writes_summary_and_plots(tmp_path, capsys):
     from rewardlearn.cli import main
 
     path = tmp_path / "sweep.toml"
-    path.write_text('[sweep]\nexperiment = "teaching"\nseeds = 2\n[grid]\n'
-                    'learner = ["mmp", "lp"]\n', encoding="utf-8")
+    path.write_text(
+        '[sweep]\nexperiment = "teaching"\nseeds = 2\n[grid]\nlearner = ["mmp", "lp"]\n',
+        encoding="utf-8",
+    )
     assert main(["sweep", str(path), "--serial", "--out", str(tmp_path / "out")]) == 0
     written = {p.name for p in (tmp_path / "out").iterdir()}
     assert {"summary.csv", "wrong_actions.png", "alignment.png", "cells"} <= written
@@ -99,7 +115,10 @@ def test_active_and_teaching_rows_have_steps():
     active = get_experiment("active")
     rows = active.run(0, **check_parameters("active", {"queries": 3}))
     assert [r["step"] for r in rows] == [1, 2, 3] and set(rows[0]) == {
-        "step", "alignment", "policy_loss"}
+        "step",
+        "alignment",
+        "policy_loss",
+    }
 
 
 def test_serial_posteriors_and_rollouts_equal_the_direct_calls(grid):

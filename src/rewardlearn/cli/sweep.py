@@ -35,8 +35,11 @@ def add_sweep_parser(commands) -> argparse.ArgumentParser:
                              "starting a local Ray instance")  # fmt: skip
     parser.add_argument("--num-cpus", type=int, default=None, metavar="N",
                         help="CPUs of the local Ray instance (default: all)")  # fmt: skip
-    parser.add_argument("--serial", action="store_true",
-                        help="run the cells one after another in this process, without Ray")
+    parser.add_argument(
+        "--serial",
+        action="store_true",
+        help="run the cells one after another in this process, without Ray",
+    )
     parser.add_argument("--limit", type=int, default=None, metavar="K",
                         help="run at most K cells now; a rerun finishes the rest")  # fmt: skip
     parser.add_argument("--out", type=Path, default=None,

@@ -144,7 +144,8 @@ def _grid(document: dict) -> list[dict]:
         if not isinstance(values, list) or not values:
             raise ValueError(f"grid.{key}: expected a non-empty list of values, got {values!r}")
     keys = sorted(grid)
-    return [dict(zip(keys, combo, strict=True)) for combo in itertools.product(*map(grid.get, keys))]
+    combos = itertools.product(*(grid[key] for key in keys))
+    return [dict(zip(keys, combo, strict=True)) for combo in combos]
 
 
 def _runs(document: dict) -> list[dict]:

@@ -258,7 +258,8 @@ def irl_rows(
     rows = []
     for count in counts:
         learner = _estimator(method, seed).fit(mdp, trajectories[:count])
-        rows.append({"step": count, **_judged(mdp, learner.policy_, getattr(learner, "weights_", None))})
+        weights = getattr(learner, "weights_", None)
+        rows.append({"step": count, **_judged(mdp, learner.policy_, weights)})
     return rows
 
 

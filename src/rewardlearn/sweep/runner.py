@@ -1,9 +1,10 @@
 """Running a sweep's cells: one after another here, or as Ray tasks on many cores or machines.
 
-Both runners skip the cells whose results file exists (:func:`rewardlearn.sweep.store.finished_cells`),
-run the rest and write each cell's rows the moment it finishes
-(:func:`rewardlearn.sweep.store.write_cell`), so rerunning the same command after an
-interrupt or a crash finishes what is left and never runs a finished cell again.
+Both runners skip the cells whose results file exists
+(:func:`rewardlearn.sweep.store.finished_cells`), run the rest and write each cell's rows
+the moment it finishes (:func:`rewardlearn.sweep.store.write_cell`), so rerunning the same
+command after an interrupt or a crash finishes what is left and never runs a finished cell
+again.
 
 The Ray runner sends each cell (its experiment's function, parameters and seed) as a Ray
 Core remote task (Moritz et al., OSDI 2018) and writes the rows that come back in the
@@ -93,9 +94,10 @@ def _message(error: BaseException) -> str:
 def _check_options(engine, limit, max_retries, max_in_flight, progress, address, num_cpus):
     if engine not in ("serial", "ray"):
         raise ValueError(f"engine: expected 'serial' or 'ray', got {engine!r}")
-    for name, value, low in (("limit", limit, 0), ("max_retries", max_retries, 0),
-                             ("max_in_flight", max_in_flight, 1), ("num_cpus", num_cpus, 1)):  # fmt: skip
-        if value is None and name in ("limit", "num_cpus", "max_in_flight"):
+    counts = {"limit": (limit, 0), "max_retries": (max_retries, 0),
+              "max_in_flight": (max_in_flight, 1), "num_cpus": (num_cpus, 1)}  # fmt: skip
+    for name, (value, low) in counts.items():
+        if value is None and name != "max_retries":
             continue
         if isinstance(value, bool) or not isinstance(value, int):
             raise TypeError(f"{name}: expected an int, got {type(value).__name__}")

@@ -43,7 +43,7 @@ def require_pyarrow():
     """The ``pyarrow`` module, or an ImportError saying how to install it."""
     try:
         import pyarrow
-        import pyarrow.parquet  # noqa: F401
+        import pyarrow.parquet
     except ImportError:
         raise ImportError(
             "sweep results are Parquet files: pip install 'rewardlearn[ray]' (or pyarrow)"
