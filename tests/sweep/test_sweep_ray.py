@@ -45,7 +45,7 @@ def test_a_killed_worker_is_retried_and_the_rows_equal_the_serial_run(serial_res
     register_experiment("irl-crash", crashing_irl(str(tmp_path)),
                         get_experiment("irl").parameters)  # fmt: skip
     config = parse_config(small_sweep(tmp_path / "out", "irl-crash"))
-    report = run_sweep(config, engine="ray", max_retries=2)
+    report = run_sweep(config, engine="ray", max_retries=2, store_on="workers")
     assert (tmp_path / "died").exists()  # a worker was killed mid-sweep
     assert report.complete and not report.failed
     assert len(finished_cells(config.out)) == 18

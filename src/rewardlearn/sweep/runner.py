@@ -122,6 +122,7 @@ def run_sweep(
     limit: int | None = None,
     max_retries: int = 3,
     max_in_flight: int | None = None,
+    store_on: str = "driver",
     progress: Callable[[int, int], None] | None = None,
 ) -> SweepReport:
     """Run every cell of ``config`` that has no results yet, and store each one's rows.
@@ -136,6 +137,11 @@ def run_sweep(
         limit: Run at most this many cells now (None: all); the rest wait for a rerun.
         max_retries: Ray only: times a task whose worker died is run again.
         max_in_flight: Ray only: most tasks outstanding (default: 4 per cluster CPU).
+        store_on: Ray only: ``"driver"`` (rows come back and the driver writes each
+            cell's file; workers need no shared disk) or ``"workers"`` (each task writes
+            its own cell's file, so ``config.out`` must be storage every node shares; the
+            driver then only counts, which lifts its ~20 ms per cell write off the
+            critical path of big clusters).
         progress: None, or ``progress(done, total)`` after every cell of this call.
 
     Returns:
@@ -149,6 +155,8 @@ def run_sweep(
     if not isinstance(config, SweepConfig):
         raise TypeError(f"config: expected a SweepConfig, got {type(config).__name__}")
     _check_options(engine, limit, max_retries, max_in_flight, progress, address, num_cpus)
+    if store_on not in ("driver", "workers"):
+        raise ValueError(f"store_on: expected 'driver' or 'workers', got {store_on!r}")
     require_pyarrow()
     ray = require_ray() if engine == "ray" else None
     start = time.perf_counter()
@@ -161,7 +169,9 @@ def run_sweep(
     settings = {"sweep": config.source, "engine": engine}
 
     def finished(cell: Cell, rows=None, error=None) -> None:
-        if error is None:
+        if error is None and rows is None:  # stored by the worker
+            report.ran += 1
+        elif error is None:
             try:
                 write_cell(config.out, cell, rows, settings)
                 report.ran += 1
@@ -181,12 +191,20 @@ def run_sweep(
             else:
                 finished(cell, rows)
     else:
-        _run_on_ray(ray, todo, run, finished, address, num_cpus, max_retries, max_in_flight)
+        store = (config.out, settings) if store_on == "workers" else None
+        options = (address, num_cpus, max_retries, max_in_flight, store)
+        _run_on_ray(ray, todo, run, finished, *options)
     report.seconds = time.perf_counter() - start
     return report
 
 
-def _run_on_ray(ray, todo, run, finished, address, num_cpus, max_retries, max_in_flight):
+def _run_and_store(run, cell: Cell, store) -> None:
+    """Run a cell in a worker and write its file there (``store_on="workers"``)."""
+    out, settings = store
+    write_cell(out, cell, run_cell(run, cell.parameters, cell.seed), settings)
+
+
+def _run_on_ray(ray, todo, run, finished, address, num_cpus, max_retries, max_in_flight, store):
     started = not ray.is_initialized()
     if started:
         ray.init(address=address, num_cpus=num_cpus, include_dashboard=False,
@@ -194,14 +212,16 @@ def _run_on_ray(ray, todo, run, finished, address, num_cpus, max_retries, max_in
     try:
         if max_in_flight is None:
             max_in_flight = 4 * max(int(ray.cluster_resources().get("CPU", 1)), 1)
-        task = ray.remote(num_cpus=1, max_retries=max_retries, retry_exceptions=False)(run_cell)
+        options = {"num_cpus": 1, "max_retries": max_retries, "retry_exceptions": False}
+        task = ray.remote(**options)(run_cell if store is None else _run_and_store)
         run_ref = ray.put(run)
         waiting = list(reversed(todo))
         flying: dict = {}
         while waiting or flying:
             while waiting and len(flying) < max_in_flight:
                 cell = waiting.pop()
-                flying[task.remote(run_ref, cell.parameters, cell.seed)] = cell
+                arguments = (cell.parameters, cell.seed) if store is None else (cell, store)
+                flying[task.remote(run_ref, *arguments)] = cell
             done, _ = ray.wait(list(flying), num_returns=1)
             cell = flying.pop(done[0])
             try:

@@ -15,6 +15,7 @@ the name is the cell's stable hash a cell can never be stored twice.
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import platform
@@ -51,7 +52,17 @@ def require_pyarrow():
     return pyarrow
 
 
+@functools.cache
+def _versions() -> tuple:
+    return tuple(package_versions_now().items())
+
+
 def package_versions() -> dict[str, str | None]:
+    """The versions of rewardlearn, numpy, scipy, Python, Ray and pyarrow, read once."""
+    return dict(_versions())
+
+
+def package_versions_now() -> dict[str, str | None]:
     """The versions of rewardlearn, numpy, scipy, Python and Ray (None where not installed)."""
     from importlib import metadata
 
