@@ -147,3 +147,16 @@ def test_a_registered_experiment_is_checked(tmp_path):
     assert [c.parameters for c in config.cells()] == [{"k": 0}, {"k": 0}, {"k": 3}, {"k": 3}]
     with pytest.raises(ValueError, match=r"grid\.k: expected at least 0"):
         parse_config({"sweep": {"experiment": "twice"}, "grid": {"k": [-1]}})
+
+
+def test_the_readme_example_is_a_valid_sweep(tmp_path):
+    import re
+    from pathlib import Path
+
+    readme = Path(__file__).resolve().parents[2] / "README.md"
+    section = readme.read_text(encoding="utf-8").split("### Sweeps on a Ray cluster")[1]
+    example = re.search(r"```toml\n(.*?)```", section, re.S).group(1)
+    path = tmp_path / "irl.toml"
+    path.write_text(example, encoding="utf-8")
+    config = load_config(path)
+    assert len(config.cells()) == 3 * 2 * 3 and config.experiment == "irl"
