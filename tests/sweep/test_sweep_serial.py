@@ -111,14 +111,17 @@ def test_cli_serial_writes_summary_and_plots(tmp_path, capsys):
     assert main(["sweep", str(path), "--serial", "--num-cpus", "2"]) == 2
 
 
-def test_active_and_teaching_rows_have_steps():
+def test_active_cells_are_the_experiments_rows_for_their_seed():
+    from rewardlearn.active.experiment import alignment_curves
+
     active = get_experiment("active")
     rows = active.run(0, **check_parameters("active", {"queries": 3}))
-    assert [r["step"] for r in rows] == [1, 2, 3] and set(rows[0]) == {
-        "step",
-        "alignment",
-        "policy_loss",
-    }
+    assert [r["step"] for r in rows] == [1, 2, 3]
+    assert set(rows[0]) == {"step", "alignment", "policy_loss"}
+    small = {"queries": 3, "n_trajectories": 20, "n_pairs": 100, "n_samples": 100}
+    driver = active.run(1, **check_parameters("active", {"env": "driver", **small}))
+    curves = alignment_curves(["mutual_information"], env="driver", seeds=2, **small)
+    assert [r["alignment"] for r in driver] == [r["alignment"] for r in curves if r["seed"] == 1]
 
 
 def test_serial_posteriors_and_rollouts_equal_the_direct_calls(grid):

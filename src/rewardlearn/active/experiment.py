@@ -43,6 +43,7 @@ __all__ = [
     "QUERY_KINDS",
     "alignment_curves",
     "check_settings",
+    "driver_run",
     "environments",
     "query_acquisitions",
 ]
@@ -258,3 +259,8 @@ def _driver_run(query, name, seed, *, queries, n_trajectories, n_pairs, n_sample
         if progress is not None:
             progress()
     return rows
+
+
+driver_run = _driver_run
+"""One acquisition's rows on one Driver seed, as :func:`alignment_curves` makes them
+(arguments checked there, or by :func:`check_settings`)."""

@@ -10,7 +10,8 @@ before anything runs.
   (1, 2, 4, ..., ``demos``): nEVD and EVD (Levine et al. 2011), the policy loss
   (Ramachandran & Amir 2007) and the alignment of the learned weights.
 - ``active``: the alignment-versus-queries experiment of
-  :mod:`rewardlearn.active.experiment` on one seed; one row per answered query.
+  :mod:`rewardlearn.active.experiment` on one seed (Driver or a grid world); one row per
+  answered query.
 - ``teaching``: SCOT (Brown & Niekum 2019) or UVM (Cakmak & Lopes 2012) on a world; one
   row per demonstration taught: the learner's wrong actions and alignment.
 """
@@ -280,10 +281,10 @@ register_experiment(
 # --- active ---------------------------------------------------------------------------------
 
 
-def _grid_worlds() -> tuple[str, ...]:
-    from rewardlearn.active.experiment_grid import grid_environments
+def _active_worlds() -> tuple[str, ...]:
+    from rewardlearn.active.experiment import environments
 
-    return grid_environments()
+    return environments()
 
 
 def _active_settings(parameters: dict):
@@ -309,33 +310,35 @@ def active_rows(
     """One acquisition's alignment curve on one seed (``rewardlearn experiment active``).
 
     Exactly the rows :func:`rewardlearn.active.experiment.alignment_curves` makes for this
-    seed, with ``step`` the number of answered queries.
+    seed, with ``step`` the number of answered queries; ``policy_loss`` is NaN on Driver,
+    which has no tabular policy.
     """
+    from rewardlearn.active.experiment import driver_run
     from rewardlearn.active.experiment_grid import grid_run
 
     _, settings = _active_settings(locals())
-    rows = grid_run(env, query, acquisition, seed, queries=settings["queries"],
-                    n_trajectories=settings["n_trajectories"], n_pairs=settings["n_pairs"],
-                    n_samples=settings["n_samples"])  # fmt: skip
-    return [
-        {"step": row["queries"], "alignment": row["alignment"], "policy_loss": row["policy_loss"]}
-        for row in rows
-    ]
+    options = {key: settings[key] for key in ("queries", "n_trajectories", "n_pairs", "n_samples")}
+    if env == "driver":
+        rows = driver_run(query, acquisition, seed, progress=None, **options)
+    else:
+        rows = grid_run(env, query, acquisition, seed, **options)
+    return [{"step": row["queries"], "alignment": row["alignment"],
+             "policy_loss": row.get("policy_loss", np.nan)} for row in rows]  # fmt: skip
 
 
 register_experiment(
     "active",
     active_rows,
     {
-        "env": Parameter("FeatureGrid-5x5-v0", _grid_worlds, help="registered grid world"),
-        "query": Parameter("comparison", lambda: ("comparison", "state", "critique")),
+        "env": Parameter("FeatureGrid-5x5-v0", _active_worlds, help="driver or a grid world"),
+        "query": Parameter("comparison", lambda: ("comparison", "optimised", "state", "critique")),
         "acquisition": Parameter("mutual_information", help="acquisition function"),
         "queries": Parameter(10, minimum=1, help="answers per run"),
         "n_trajectories": Parameter(40, minimum=2, help="random trajectories per pool"),
         "n_pairs": Parameter(200, minimum=1, help="pairs drawn from them"),
         "n_samples": Parameter(200, minimum=1, help="posterior samples"),
     },
-    "alignment and policy loss against queries for an acquisition function (grid worlds)",
+    "alignment (and policy loss on grids) against queries for an acquisition function",
     check=_active_settings,
 )
 
