@@ -21,7 +21,9 @@ def test_one_answer_at_a_time_matches_the_mcmc_posterior():
     belief = particle_belief(4, n_particles=2000, rng=0)
     for k, item in enumerate(items):
         belief = belief.update(item, rng=np.random.default_rng([1, k]))
-    reference = posterior(items, n_samples=8000, rng=0)
+    # the 40 answers pooled into one item: the same likelihood and, step for step, the same
+    # chain as the 40 items (the samples are equal), in a twentieth of the time
+    reference = posterior(pool_feedback(items), n_samples=8000, rng=0)
     np.testing.assert_allclose(belief.mean(), reference.mean(), atol=0.03)
     low, high = belief.interval(0.9)
     ref_low, ref_high = np.quantile(reference.samples, [0.05, 0.95], axis=0)
