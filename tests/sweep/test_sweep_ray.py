@@ -16,8 +16,9 @@ ray = pytest.importorskip("ray")
 
 @pytest.fixture(scope="module", autouse=True)
 def local_ray():
-    ray.init(num_cpus=2, include_dashboard=False, _node_ip_address="127.0.0.1",
-             log_to_driver=False, configure_logging=False)  # fmt: skip
+    # a local instance of this process only (Ray gives its node the machine's address,
+    # never 127.0.0.1, even when asked: services.resolve_ip_for_localhost)
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
     yield
     ray.shutdown()
 
@@ -83,3 +84,17 @@ def test_parallel_posteriors_and_rollouts_equal_the_serial_path(grid):
     for a, b in zip(here, there, strict=True):
         np.testing.assert_array_equal(a.states, b.states)
         np.testing.assert_array_equal(a.actions, b.actions)
+
+
+def test_the_command_runs_on_the_ray_instance_and_resumes(tmp_path, capsys):
+    from rewardlearn.cli import main
+
+    path = tmp_path / "sweep.toml"
+    path.write_text('[sweep]\nexperiment = "teaching"\nseeds = 2\n[grid]\n'
+                    'learner = ["mmp", "lp"]\n', encoding="utf-8")  # fmt: skip
+    out = str(tmp_path / "out")
+    assert main(["sweep", str(path), "--out", out, "--limit", "1"]) == 0
+    assert "1 cells run, 0 already done" in capsys.readouterr().out
+    assert main(["sweep", str(path), "--out", out]) == 0
+    assert "3 cells run, 1 already done" in capsys.readouterr().out
+    assert (tmp_path / "out" / "summary.csv").exists()
