@@ -91,3 +91,16 @@ def test_no_workers_is_a_usage_error(tmp_path, capsys):
     assert main(["serve", "--workers", "0", "--db", str(tmp_path / "s.db")]) == 2
     assert "--workers: expected 1 or more" in capsys.readouterr().err
     assert not (tmp_path / "s.db").exists()
+
+
+def test_export_and_serve_take_a_postgresql_url(postgres_url, tmp_path, capsys):
+    from rewardlearn.humans import SessionManager
+
+    manager = SessionManager(postgres_url, {"env": "gridworld", "queries": 2})
+    token = manager.create()
+    manager.answer(token, manager.state(token)["query"]["id"], {"choice": 0})
+    out = tmp_path / "answers.jsonl"
+    assert main(["export", "--db", postgres_url, "--session", token, "--out", str(out)]) == 0
+    assert "1 feedback items" in capsys.readouterr().out and out.exists()
+    assert main(["export", "--db", postgres_url, "--session", "nope", "--out", str(out)]) == 2
+    assert "has no session with this token" in capsys.readouterr().err

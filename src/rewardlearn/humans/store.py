@@ -6,6 +6,10 @@ has an unguessable token; its queries are answered once each (a replayed answer 
 changes nothing) and in the order asked; a session survives restarts and resumes at its next
 unanswered query.
 
+For many server processes (``rewardlearn serve --workers N``, or servers on several machines),
+:class:`rewardlearn.humans.PostgresSessionStore` keeps the same promises in PostgreSQL, and
+:func:`rewardlearn.humans.open_store` opens either from a ``--db`` value.
+
 Queries and answers are JSON documents: the store keeps them and enforces the order and the
 one-answer rule, and :class:`rewardlearn.humans.SessionManager` gives them meaning.
 
