@@ -112,6 +112,8 @@ def test_public_functions_check_their_arguments(tmp_path):
         register_experiment("x", print, {"a": 1})
     with pytest.raises(ValueError, match="name"):
         register_experiment("", print, {})
+    with pytest.raises(ValueError, match="parameters: \\['seed'\\]"):
+        register_experiment("x", print, {"seed": Parameter(0)})
     with pytest.raises(ValueError, match="demos: expected int"):
         check_parameters("irl", {"demos": 1.5})
     cell = config.cells()[0]

@@ -1,17 +1,15 @@
 """The experiments a sweep can run, registered where they are defined.
 
-An experiment is a function ``run(seed, **parameters) -> rows``: a list of dicts with the
-same keys, each with an int ``step``, deterministic given the seed and CPU-bound. Its
-parameters have defaults and checks (:class:`Parameter`), so a sweep file is checked
-before anything runs.
+An experiment is a function ``run(seed, **parameters) -> rows`` (dicts with the same keys
+and an int ``step``), deterministic given the seed; its parameters have defaults and checks
+(:class:`Parameter`), so a sweep file is checked before anything runs.
 
 - ``irl``: a named IRL estimator of :mod:`rewardlearn.algorithms` on a planted-reward
   world of the :mod:`rewardlearn.envs` registry; one row per number of demonstrations
   (1, 2, 4, ..., ``demos``): nEVD and EVD (Levine et al. 2011), the policy loss
   (Ramachandran & Amir 2007) and the alignment of the learned weights.
-- ``active``: the alignment-versus-queries experiment of
-  :mod:`rewardlearn.active.experiment` on one seed (Driver or a grid world); one row per
-  answered query.
+- ``active``: alignment against queries (:mod:`rewardlearn.active.experiment`) on one seed,
+  Driver or a grid world; one row per answered query.
 - ``teaching``: SCOT (Brown & Niekum 2019) or UVM (Cakmak & Lopes 2012) on a world; one
   row per demonstration taught: the learner's wrong actions and alignment.
 """
@@ -73,6 +71,8 @@ class Experiment:
 
 
 _REGISTRY: dict[str, Experiment] = {}
+RESERVED_COLUMNS = ("cell_id", "experiment", "setting", "seed", "step", "versions")
+"""Columns every results file has; parameters and metrics may not use these names."""
 
 
 def register_experiment(
@@ -98,6 +98,8 @@ def register_experiment(
         isinstance(p, Parameter) for p in parameters.values()
     ):
         raise TypeError("parameters: expected a dict of name to Parameter")
+    if clash := sorted(set(parameters) & set(RESERVED_COLUMNS)):
+        raise ValueError(f"parameters: {clash} are column names of every results file")
     if not isinstance(description, str):
         raise TypeError(f"description: expected a string, got {type(description).__name__}")
     if check is not None and not callable(check):

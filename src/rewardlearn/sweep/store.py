@@ -23,6 +23,7 @@ import tempfile
 from pathlib import Path
 
 from rewardlearn.sweep.config import Cell
+from rewardlearn.sweep.experiments import RESERVED_COLUMNS
 
 __all__ = [
     "RESERVED_COLUMNS",
@@ -35,8 +36,6 @@ __all__ = [
     "write_cell",
 ]
 
-RESERVED_COLUMNS = ("cell_id", "experiment", "setting", "seed", "step", "versions")
-"""Columns every results file has; parameters and metrics may not use these names."""
 _METADATA_KEY = b"rewardlearn.sweep"
 
 
