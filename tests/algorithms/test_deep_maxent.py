@@ -1,5 +1,6 @@
 import numpy as np
 import pytest
+from scipy.stats import spearmanr
 from worlds import expert_world
 
 import rewardlearn as rl
@@ -34,6 +35,9 @@ def test_neural_reward_is_near_optimal(one_thread):
         scores.append(rl.metrics.nevd(mdp, deep.policy_, reward))
         assert deep.log_likelihood_[-1] > deep.log_likelihood_[0]
         assert deep.reward_.shape == (64,)
+        # near-optimal policies come easily in these worlds; the reward itself must be found:
+        # the untrained network ranks states at -0.29 to 0.79 against the true reward
+        assert spearmanr(deep.reward_, reward)[0] >= 0.85
     assert np.mean(scores) <= 0.05
 
 
