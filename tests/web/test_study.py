@@ -150,7 +150,8 @@ def test_the_readme_study_file_loads(tmp_path):
     from pathlib import Path
 
     readme = (Path(__file__).parents[2] / "README.md").read_text()
-    (block,) = re.findall(r"```toml\n(.*?)```", readme, flags=re.S)
+    blocks = re.findall(r"```toml\n(.*?)```", readme, flags=re.S)
+    (block,) = [text for text in blocks if "[settings]" in text]  # the study, not a sweep
     path = tmp_path / "study.toml"
     path.write_text(block)
     study = load_study(path)
