@@ -1,15 +1,17 @@
 """Load on many server processes: 200 paced people, ``serve --workers 4`` on PostgreSQL vs SQLite.
 
 Each simulated person starts a session on the Driver task and answers its comparisons over
-HTTP (httpx, asynchronous), as a Boltzmann-rational person would, pausing before each answer
-(an exponential think time, mean ``--think`` seconds). Three servers take the same load in
-turn: one process on an SQLite file (the embedded default), four processes on one SQLite
-file (WAL: one writer at a time), and four processes on one PostgreSQL database. Afterwards
-the store is read back: every acknowledged answer must be stored exactly once, as sent, and
-no session may have a gap or a duplicate in its queries or answers. Latency is the wall time
-of each answer request (belief update and next query included).
+HTTP (httpx, asynchronous, one keep-alive connection per person, as a browser keeps one), as
+a Boltzmann-rational person would, pausing before each answer (an exponential think time,
+mean ``--think`` seconds). Three servers take the same load in turn: one process on an
+SQLite file (the embedded default), four processes on one SQLite file (WAL: one writer at a
+time), and four processes on one PostgreSQL database. Afterwards the store is read back:
+every acknowledged answer must be stored exactly once, as sent, and no session may have a
+gap or a duplicate in its queries or answers. Latency is the wall time of each answer
+request (belief update and next query included).
 
     python benchmarks/postgres_load.py [--db postgresql://...] [--people 200] [--answers 5]
+        [--think 2.0] [--workers 4]
 
 Without ``--db`` (or REWARDLEARN_POSTGRES_URL) a throwaway cluster is started with Debian's
 ``initdb``, as the tests do. Each run's tables go to a new schema, dropped afterwards.
@@ -65,17 +67,15 @@ async def load(port: int, people: int, answers: int, think: float):
 
     rng = np.random.default_rng(0)
     latencies, server_times, acknowledged = [], [], {}
-    limits = httpx.Limits(max_connections=people, max_keepalive_connections=people)
-    async with httpx.AsyncClient(
-        base_url=f"http://127.0.0.1:{port}", limits=limits, timeout=300
-    ) as client:
-        started = time.perf_counter()
-        await asyncio.gather(*[
-            person(client, truth / np.linalg.norm(truth), np.random.default_rng(i), answers,
-                   think, latencies, server_times, acknowledged)
-            for i, truth in enumerate(rng.normal(size=(people, 4)))
-        ])  # fmt: skip
-        elapsed = time.perf_counter() - started
+
+    async def one(i, truth):  # a connection of its own, as a person's browser keeps one
+        async with httpx.AsyncClient(base_url=f"http://127.0.0.1:{port}", timeout=300) as client:
+            await person(client, truth / np.linalg.norm(truth), np.random.default_rng(i),
+                         answers, think, latencies, server_times, acknowledged)  # fmt: skip
+
+    started = time.perf_counter()
+    await asyncio.gather(*[one(i, truth) for i, truth in enumerate(rng.normal(size=(people, 4)))])
+    elapsed = time.perf_counter() - started
     return np.array(latencies), np.array(server_times), acknowledged, elapsed
 
 

@@ -29,6 +29,7 @@ __all__ = [
 
 LOOPBACK = ("127.0.0.1", "localhost", "::1")
 WORKER_CONFIG = "REWARDLEARN_SERVE_WORKER"  # how ``serve --workers N`` tells its processes
+_BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def store_location(value: str | os.PathLike) -> Path | str:
@@ -228,6 +229,7 @@ def _serve_workers(arguments, settings: dict, port: int, study, workers: int) ->
     that dies, and stops them all on Ctrl-C. Each process builds its own app (and its own
     connections to the store) with :func:`worker_app`, from what this one leaves in the
     environment: the store, the settings and the study, its experimenter key included.
+    Each process gets one BLAS thread, unless the environment sets their number.
     """
     try:
         import uvicorn
@@ -237,14 +239,18 @@ def _serve_workers(arguments, settings: dict, port: int, study, workers: int) ->
         ) from None
     config = {"db": str(arguments.db), "settings": settings, "host": arguments.host,
               "study": None if study is None else dataclasses.asdict(study)}  # fmt: skip
+    # N processes already fill the cores: a BLAS thread pool in each would only oversubscribe them
+    threads = {name: "1" for name in _BLAS_THREADS if name not in os.environ}
     previous = os.environ.get(WORKER_CONFIG)
-    os.environ[WORKER_CONFIG] = json.dumps(config)
+    os.environ.update({WORKER_CONFIG: json.dumps(config), **threads})
     try:
         uvicorn.run(
             "rewardlearn.cli.sessions:worker_app", factory=True, workers=workers,
             host=arguments.host, port=port, log_level="warning", timeout_keep_alive=60,
         )  # fmt: skip
     finally:
+        for name in threads:
+            os.environ.pop(name, None)
         if previous is None:
             os.environ.pop(WORKER_CONFIG, None)
         else:
