@@ -12,14 +12,13 @@ rebuilds exactly the pool its stored sessions refer to.
   of optimal policies for random rewards from random starts; the only domain that also
   offers critiques, E-stops and demonstrations, since those need states and actions.
 - ``mountain_car``: MountainCarContinuous-v0 with held controls
-  (:class:`rewardlearn.envs.GymQueryDomain`), shown as frames rendered by gymnasium.
+  (:class:`rewardlearn.envs.GymQueryDomain`), shown as frames rendered by gymnasium
+  (:mod:`rewardlearn.humans.mountain_car`).
 """
 
 from __future__ import annotations
 
-import base64
 import functools
-import io
 import itertools
 
 import numpy as np
@@ -44,13 +43,12 @@ __all__ = [
     "DOMAINS",
     "DriverDomain",
     "GridDomain",
-    "MountainCarDomain",
     "make_domain",
 ]
 
 
 def __getattr__(name: str):
-    """``CHOICE_KINDS`` (pool queries) and ``QUERY_KINDS`` (every kind), from the registry."""
+    """``CHOICE_KINDS``, ``QUERY_KINDS`` (from the registry) and ``MountainCarDomain``."""
     from rewardlearn.humans.kinds import KINDS
     from rewardlearn.humans.kinds.pooled import PoolKind
 
@@ -58,6 +56,10 @@ def __getattr__(name: str):
         return tuple(key for key, kind in KINDS.items() if isinstance(kind, PoolKind))
     if name == "QUERY_KINDS":
         return tuple(KINDS)
+    if name == "MountainCarDomain":
+        from rewardlearn.humans.mountain_car import MountainCarDomain
+
+        return MountainCarDomain
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
@@ -308,96 +310,6 @@ def path_text(mdp: TabularMDP, cells) -> str:
     return " ".join(f"({c // cols},{c % cols})" for c in np.asarray(cells).tolist())
 
 
-def _png(frame: np.ndarray) -> str:
-    from PIL import Image
-
-    buffer = io.BytesIO()
-    Image.fromarray(frame).save(buffer, format="PNG", optimize=True)
-    return "data:image/png;base64," + base64.b64encode(buffer.getvalue()).decode("ascii")
-
-
-class MountainCarDomain(_Offers):
-    """MountainCarContinuous-v0 trajectories of held controls, shown as rendered frames.
-
-    Args:
-        seed: Seed of the pool.
-        n_trajectories: Pool size N.
-        horizon: Steps per trajectory.
-        frame_every: Render every k-th step.
-        frame_width: Width in pixels of the frames sent to the page.
-    """
-
-    name = "mountain_car"
-    feature_names = ("final position", "highest position", "mean speed", "effort")
-    default_beta = 1.0
-
-    def __init__(
-        self,
-        seed: int = 0,
-        n_trajectories: int = 24,
-        horizon: int = 200,
-        frame_every: int = 10,
-        frame_width: int = 240,
-    ) -> None:
-        import os
-
-        os.environ.setdefault("SDL_AUDIODRIVER", "dummy")  # frames only: no sound device,
-        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")  # and no window
-        import gymnasium
-
-        from rewardlearn.envs.gym_domain import GymQueryDomain, mountain_car_features
-
-        try:
-            env = gymnasium.make("MountainCarContinuous-v0", render_mode="rgb_array")
-            env.reset(seed=0)
-            env.render()
-        except Exception as error:  # gymnasium raises its own DependencyNotInstalled
-            raise ImportError(
-                f"mountain_car frames are rendered with pygame: pip install pygame ({error})"
-            ) from None
-        domain = GymQueryDomain(env, mountain_car_features, horizon=horizon, rng=seed)
-        rng = as_rng(seed)
-        self.controls = rng.uniform(-1.0, 1.0, size=(n_trajectories, domain.n_controls))
-        self.features = domain.features(self.controls, seed=seed)
-        self._display = []
-        for index, controls in enumerate(self.controls):
-            env.reset(seed=seed + index)  # the seeds GymQueryDomain.features used
-            frames = []
-            for t, action in enumerate(domain.actions(controls)):
-                if t % frame_every == 0:
-                    frames.append(_png(_shrink(env.render(), frame_width)))
-                *_, terminated, truncated, _ = env.step(action.astype(np.float32))
-                if terminated or truncated:
-                    break
-            frames.append(_png(_shrink(env.render(), frame_width)))
-            self._display.append({"frames": frames})
-        env.close()
-
-    def describe(self) -> dict:
-        """Frames carry everything; nothing else to draw."""
-        return {
-            "kind": "frames", "fps": 10,
-            "task": "The car tries to climb the hill on the right. Choose the run you prefer.",
-        }  # fmt: skip
-
-    def display(self, index: int) -> dict:
-        """PNG data URLs of the frames of trajectory ``index``."""
-        return self._display[index]
-
-    def text(self, index: int) -> str:
-        """The features, in words."""
-        values = ", ".join(
-            f"{name} {value:+.2f}"
-            for name, value in zip(self.feature_names, self.features[index], strict=True)
-        )
-        return f"normalised {values}"
-
-
-def _shrink(frame: np.ndarray, width: int) -> np.ndarray:
-    step = max(1, frame.shape[1] // width)
-    return np.ascontiguousarray(frame[::step, ::step])
-
-
 @functools.cache
 def make_domain(name: str, seed: int = 0):
     """The domain called ``name`` with pool seed ``seed`` (built once, then shared).
@@ -408,6 +320,8 @@ def make_domain(name: str, seed: int = 0):
     if name == "driver":
         return DriverDomain(seed)
     if name == "mountain_car":
+        from rewardlearn.humans.mountain_car import MountainCarDomain
+
         return MountainCarDomain(seed)
     from rewardlearn.envs.registry import registered
 
