@@ -52,8 +52,9 @@ def compute() -> dict[str, np.ndarray]:
     objective = maxent_log_likelihood(garnet, demos, w, l2=0.1)
     out.update(maxent_value=np.array(objective.value), maxent_gradient=objective.gradient)
     stationary = rl.envs.random_mdp(40, 3, 4, branching=4, gamma=0.9, rng=8)
-    expert = rl.planning.soft_value_iteration(stationary, stationary.reward(stationary.true_weights))
-    demos = rl.data.rollouts(stationary, expert.policy, 10, 15, rng=9)
+    true_reward = stationary.reward(stationary.true_weights)
+    expert = rl.planning.soft_value_iteration(stationary, true_reward).policy
+    demos = rl.data.rollouts(stationary, expert, 10, 15, rng=9)
     objective = maxent_log_likelihood(stationary, demos, np.random.default_rng(10).normal(size=4))
     out.update(maxent_inf_value=np.array(objective.value), maxent_inf_gradient=objective.gradient)
     return out
