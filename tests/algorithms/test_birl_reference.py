@@ -25,9 +25,14 @@ CASES = {
     "sphere_4": ("grid", {"n_chains": 4, "n_samples": 800, "burn_in": 100, "thin": 2}),
     "walk_3": (
         "grid",
-        {"n_chains": 3, "n_samples": 600, "burn_in": 50, "proposal": "policy_walk",
-         "step_size": 0.1},
-    ),  # fmt: skip
+        {
+            "n_chains": 3,
+            "n_samples": 600,
+            "burn_in": 50,
+            "proposal": "policy_walk",
+            "step_size": 0.1,
+        },
+    ),
     "slip_2": ("slip", {"n_chains": 2, "n_samples": 400, "burn_in": 50}),
     "tabular_2": ("small", {"n_chains": 2, "n_samples": 200, "burn_in": 50, "reward": "tabular"}),
 }
