@@ -34,7 +34,10 @@ Large pools are scored in chunks of queries, so memory stays bounded.
 from __future__ import annotations
 
 import inspect
+import os
+import threading
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 
 import numpy as np
@@ -243,16 +246,90 @@ def _binary_terms(margins: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     With ``a = |x|``, ``q = sigmoid(a)``: ``H(sigmoid(x)) = -log q + (1 - q) a`` and
     ``sigmoid(x) = q`` or ``1 - q`` by the sign of x; computed in place, stably.
     """
-    a = np.abs(margins)
-    q = np.exp(-a)
-    q += 1.0
-    np.reciprocal(q, out=q)
-    entropy = np.log(q)
-    np.negative(entropy, out=entropy)
-    a *= 1.0 - q
-    entropy += a
-    p = np.where(margins >= 0, q, 1.0 - q)
-    return p.mean(axis=0), entropy.mean(axis=0)
+    return _BinaryBlock(*margins.shape).terms(margins)
+
+
+class _BinaryBlock:
+    """Buffers of one ``(n, width)`` block of the pairwise path, reused from block to block.
+
+    :meth:`terms` gives the same numbers, operation for operation, as computing each block
+    with fresh arrays; it only avoids allocating the half-dozen temporaries per block.
+    """
+
+    def __init__(self, n: int, width: int) -> None:
+        self.buffers = [np.empty((n, width)) for _ in range(4)]
+        self.mask = np.empty((n, width), dtype=bool)
+
+    def terms(self, margins: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        width = margins.shape[1]
+        a, q, entropy, other = (buffer[:, :width] for buffer in self.buffers)
+        mask = self.mask[:, :width]
+        np.abs(margins, out=a)
+        np.negative(a, out=q)
+        np.exp(q, out=q)
+        q += 1.0
+        np.reciprocal(q, out=q)
+        np.log(q, out=entropy)
+        np.negative(entropy, out=entropy)
+        np.subtract(1.0, q, out=other)
+        a *= other
+        entropy += a
+        np.greater_equal(margins, 0, out=mask)
+        np.copyto(other, q, where=mask)  # P(first): q where x >= 0, else 1 - q
+        n = len(margins)
+        return np.add.reduce(other, axis=0) / n, np.add.reduce(entropy, axis=0) / n
+
+    def scores(self, W: np.ndarray, difference: np.ndarray) -> np.ndarray:
+        """Mutual information of the pairs of ``difference`` ``(k, d)``, ``(k,)``."""
+        margins = np.matmul(W, difference.T)  # (n, k)
+        mean, entropy = self.terms(margins)
+        return _entropy(np.stack([mean, 1 - mean], axis=-1)) - entropy
+
+
+_WORKERS = min(2, os.cpu_count() or 1)
+"""Threads scoring blocks of a large pairwise pool at once (numpy releases the GIL)."""
+_PARALLEL = threading.Lock()
+"""Held while blocks run in threads, with BLAS held to one thread meanwhile."""
+_PARALLEL_ENTRIES = 4_000_000
+"""Pools of fewer ``samples x pairs`` entries than this are scored in the calling thread."""
+
+
+def _pairwise_scores(W: np.ndarray, difference: np.ndarray, scores: np.ndarray) -> None:
+    """Fill ``scores`` with the Bradley-Terry mutual information of each pair, block by block.
+
+    Every block's numbers are computed alone and written to its own slice, so the result is
+    the same, bit for bit, whether the blocks run in one thread or several.
+    """
+    n, m = len(W), len(difference)
+    width = max(1, _CACHE_CHUNK // max(n, 1))
+    parts = [slice(start, min(start + width, m)) for start in range(0, m, width)]
+    workers = _WORKERS if n * m >= _PARALLEL_ENTRIES and len(parts) > 1 else 1
+
+    def run(share: list[slice]) -> None:
+        block = _BinaryBlock(n, width)
+        for part in share:
+            scores[part] = block.scores(W, difference[part])
+
+    limits = _one_blas_thread() if workers > 1 else None
+    if limits is None or not _PARALLEL.acquire(blocking=False):
+        run(parts)  # the same numbers, in one thread
+        return
+    try:
+        # BLAS's own threads would compete with these (and spin while idle): hold it to one
+        with limits(limits=1, user_api="blas"), ThreadPoolExecutor(workers) as pool:
+            for done in [pool.submit(run, parts[i::workers]) for i in range(workers)]:
+                done.result()
+    finally:
+        _PARALLEL.release()
+
+
+def _one_blas_thread():
+    """``threadpoolctl.threadpool_limits`` where installed (optional), else None."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return None
+    return threadpool_limits
 
 
 @register_acquisition()
@@ -272,9 +349,7 @@ def mutual_information(query: Choice, W, *, rng=None, bits: bool = False) -> np.
     scores = np.empty(query.n_answers)
     if type(query) is Comparison and query.model == "bradley_terry":
         difference = query.beta * (query.options[:, 0] - query.options[:, 1])
-        for part in _chunks(query, len(W), 1, elements=_CACHE_CHUNK):
-            mean, entropy = _binary_terms(W @ difference[part].T)  # over (n, chunk)
-            scores[part] = _entropy(np.stack([mean, 1 - mean], axis=-1)) - entropy
+        _pairwise_scores(W, difference, scores)
     elif _is_softmax(query):
         for part, P, H in _softmax_parts(query, W):
             scores[part] = _entropy(P.mean(axis=1), axis=0) - H.mean(axis=0)
