@@ -18,17 +18,15 @@ proves a new one keeps the contract.
 - ``max_entropy``: ``H(Pbar)``, the uncertainty of the predicted answer.
 - ``volume_removal``: the expected volume removed under the softmax answer model,
   ``1 - sum_c Pbar(c)^2`` (Biyik & Sadigh 2018), maximised. It favours near-identical options.
-- ``volume_removal_rss17``: the form of Sadigh et al. (RSS 2017) for pairs,
-  ``min(sum_w 1 - exp(-relu(beta psi . w)), sum_w 1 - exp(-relu(-beta psi . w)))`` with
-  ``psi = Phi_A - Phi_B``.
+- ``volume_removal_rss17``: Sadigh et al. (RSS 2017) for pairs, ``psi = Phi_A - Phi_B``:
+  ``min(sum_w 1 - exp(-relu(beta psi . w)), sum_w 1 - exp(-relu(-beta psi . w)))``.
 - ``disagreement``: ``E_w |P_w - Pbar|^2``, how much the samples disagree on the answer.
-- ``regret``: the largest loss, over samples, of acting on the option the posterior mean
-  prefers (the maximum-regret idea of Wilde, Kulic & Smith 2020).
-- ``thompson``: draw two samples and score how differently they would answer (total
-  variation), so that queries separate plausible hypotheses.
+- ``regret``: the largest loss, over samples, of the option the mean prefers (Wilde+ 2020).
+- ``thompson``: the total variation between the answers of two random samples.
 - ``random``: uniform scores, the baseline.
 
-Large pools are scored in chunks of queries, so memory stays bounded.
+Large pools are scored in chunks of queries, so memory stays bounded; large pools of pairs
+in two threads, to the same bits as one.
 """
 
 from __future__ import annotations
@@ -46,6 +44,11 @@ from rewardlearn._validation import as_float_array, as_rng
 from rewardlearn.feedback.base import Feedback, as_weights
 from rewardlearn.feedback.choices import Choice, Comparison, WeakComparison
 from rewardlearn.feedback.language import LanguageComparison
+
+try:  # optional: holds BLAS to one thread while blocks of a pool run in threads
+    from threadpoolctl import threadpool_limits
+except ImportError:  # pragma: no cover
+    threadpool_limits = None
 
 __all__ = [
     "ACQUISITIONS",
@@ -112,30 +115,25 @@ def register_acquisition(name: str | None = None):
     return register
 
 
-def _check_rng(rng) -> None:
-    """Refuse a bad seed in functions that do not draw (they use no generator)."""
+def _check_rng(rng) -> None:  # a bad seed is refused by functions that draw nothing too
     if rng is not None:
         as_rng(rng)
 
 
-_CHUNK = 4_000_000
-"""Entries of ``(n, queries, answers)`` probabilities held at once (32 MB)."""
-_CACHE_CHUNK = 262_144
-"""Entries per block on the fast pairwise path, sized to stay in cache (2 MB)."""
+# entries of (n, queries, answers) probabilities held at once (32 MB), and per block of the
+# fast pairwise path (2 MB per buffer)
+_CHUNK, _CACHE_CHUNK = 4_000_000, 262_144
 
 
 def _check_query(query, name: str = "query") -> Choice:
     """``query`` itself, raising unless it is a pool of choice-type queries of >= 2 answers.
 
-    A choice-type pool is a feedback item whose class has ``n_choices`` (the answers each
-    query offers) and whose ``options`` index the queries first: the
-    :class:`~rewardlearn.feedback.Choice` family (comparisons, weak comparisons, K-way
-    choices, rankings) and :class:`~rewardlearn.feedback.Rating`.
+    A choice-type pool is a feedback item whose class has ``n_choices`` (answers per query)
+    and whose ``options`` index the queries first: the Choice family and Rating.
 
     Raises:
         TypeError: If ``query`` is not such a pool.
-        ValueError: If its queries offer fewer than two answers (a one-option choice):
-            a query with one answer tells nothing.
+        ValueError: If its queries offer fewer than two answers (one tells nothing).
     """
     if not isinstance(query, Feedback) or not hasattr(type(query), "n_choices"):
         raise TypeError(
@@ -222,8 +220,7 @@ def _softmax_parts(query: Choice, W: np.ndarray):
         yield part, P, H
 
 
-def _answer_probabilities(query: Choice, W: np.ndarray):
-    """Yield ``(slice, P)`` with ``P`` ``(n, chunk, C)`` answer probabilities per sample."""
+def _answer_probabilities(query: Choice, W: np.ndarray):  # (slice, P (n, chunk, C)) pairs
     if _is_softmax(query):
         for part, P, _ in _softmax_parts(query, W):
             yield part, np.moveaxis(P, 0, -1)
@@ -233,103 +230,57 @@ def _answer_probabilities(query: Choice, W: np.ndarray):
         yield part, np.exp(piece.choice_log_probabilities(W))
 
 
-def _entropy(p: np.ndarray, axis: int = -1) -> np.ndarray:
-    """Shannon entropy in nats, with 0 log 0 = 0."""
+def _entropy(p: np.ndarray, axis: int = -1) -> np.ndarray:  # in nats, with 0 log 0 = 0
     with np.errstate(divide="ignore", invalid="ignore"):
         terms = np.where(p > 0, p * np.log(p), 0.0)
     return -terms.sum(axis=axis)
 
 
-def _binary_terms(margins: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _binary_terms(margins: np.ndarray, buffers=None) -> tuple[np.ndarray, np.ndarray]:
     """Mean over samples of ``P(first)`` and of the binary entropy, for BT margins ``(n, k)``.
 
     With ``a = |x|``, ``q = sigmoid(a)``: ``H(sigmoid(x)) = -log q + (1 - q) a`` and
-    ``sigmoid(x) = q`` or ``1 - q`` by the sign of x; computed in place, stably.
+    ``sigmoid(x) = q`` or ``1 - q`` by the sign of x; in place, stably, in ``buffers``.
     """
-    return _BinaryBlock(*margins.shape).terms(margins)
+    n, width = margins.shape
+    buffers = buffers or [np.empty((n, width)) for _ in range(4)] + [np.empty((n, width), bool)]
+    a, q, entropy, other, mask = (buffer[:, :width] for buffer in buffers)
+    np.abs(margins, out=a)
+    np.exp(np.negative(a, out=q), out=q)
+    q += 1.0
+    np.reciprocal(q, out=q)
+    np.negative(np.log(q, out=entropy), out=entropy)
+    a *= np.subtract(1.0, q, out=other)
+    entropy += a
+    np.copyto(other, q, where=np.greater_equal(margins, 0, out=mask))  # q if x >= 0, 1 - q
+    return np.add.reduce(other, axis=0) / n, np.add.reduce(entropy, axis=0) / n
 
 
-class _BinaryBlock:
-    """Buffers of one ``(n, width)`` block of the pairwise path, reused from block to block.
-
-    :meth:`terms` gives the same numbers, operation for operation, as computing each block
-    with fresh arrays; it only avoids allocating the half-dozen temporaries per block.
-    """
-
-    def __init__(self, n: int, width: int) -> None:
-        self.buffers = [np.empty((n, width)) for _ in range(4)]
-        self.mask = np.empty((n, width), dtype=bool)
-
-    def terms(self, margins: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        width = margins.shape[1]
-        a, q, entropy, other = (buffer[:, :width] for buffer in self.buffers)
-        mask = self.mask[:, :width]
-        np.abs(margins, out=a)
-        np.negative(a, out=q)
-        np.exp(q, out=q)
-        q += 1.0
-        np.reciprocal(q, out=q)
-        np.log(q, out=entropy)
-        np.negative(entropy, out=entropy)
-        np.subtract(1.0, q, out=other)
-        a *= other
-        entropy += a
-        np.greater_equal(margins, 0, out=mask)
-        np.copyto(other, q, where=mask)  # P(first): q where x >= 0, else 1 - q
-        n = len(margins)
-        return np.add.reduce(other, axis=0) / n, np.add.reduce(entropy, axis=0) / n
-
-    def scores(self, W: np.ndarray, difference: np.ndarray) -> np.ndarray:
-        """Mutual information of the pairs of ``difference`` ``(k, d)``, ``(k,)``."""
-        margins = np.matmul(W, difference.T)  # (n, k)
-        mean, entropy = self.terms(margins)
-        return _entropy(np.stack([mean, 1 - mean], axis=-1)) - entropy
-
-
-_WORKERS = min(2, os.cpu_count() or 1)
-"""Threads scoring blocks of a large pairwise pool at once (numpy releases the GIL)."""
-_PARALLEL = threading.Lock()
-"""Held while blocks run in threads, with BLAS held to one thread meanwhile."""
-_PARALLEL_ENTRIES = 4_000_000
-"""Pools of fewer ``samples x pairs`` entries than this are scored in the calling thread."""
+# threads over blocks of large pair pools, one call at a time, BLAS at one thread meanwhile
+_WORKERS, _PARALLEL, _PARALLEL_ENTRIES = min(2, os.cpu_count() or 1), threading.Lock(), 4_000_000
 
 
 def _pairwise_scores(W: np.ndarray, difference: np.ndarray, scores: np.ndarray) -> None:
-    """Fill ``scores`` with the Bradley-Terry mutual information of each pair, block by block.
-
-    Every block's numbers are computed alone and written to its own slice, so the result is
-    the same, bit for bit, whether the blocks run in one thread or several.
-    """
+    """Fill ``scores`` with each pair's BT mutual information; blocks alone, the same bits."""
     n, m = len(W), len(difference)
     width = max(1, _CACHE_CHUNK // max(n, 1))
     parts = [slice(start, min(start + width, m)) for start in range(0, m, width)]
-    workers = _WORKERS if n * m >= _PARALLEL_ENTRIES and len(parts) > 1 else 1
 
     def run(share: list[slice]) -> None:
-        block = _BinaryBlock(n, width)
+        buffers = [np.empty((n, width)) for _ in range(4)] + [np.empty((n, width), bool)]
         for part in share:
-            scores[part] = block.scores(W, difference[part])
+            mean, entropy = _binary_terms(W @ difference[part].T, buffers)
+            scores[part] = _entropy(np.stack([mean, 1 - mean], axis=-1)) - entropy
 
-    limits = _one_blas_thread() if workers > 1 else None
-    if limits is None or not _PARALLEL.acquire(blocking=False):
-        run(parts)  # the same numbers, in one thread
-        return
+    parallel = _WORKERS > 1 and n * m >= _PARALLEL_ENTRIES and threadpool_limits is not None
+    if not (parallel and _PARALLEL.acquire(blocking=False)):
+        return run(parts)
     try:
-        # BLAS's own threads would compete with these (and spin while idle): hold it to one
-        with limits(limits=1, user_api="blas"), ThreadPoolExecutor(workers) as pool:
-            for done in [pool.submit(run, parts[i::workers]) for i in range(workers)]:
+        with threadpool_limits(limits=1, user_api="blas"), ThreadPoolExecutor(_WORKERS) as pool:
+            for done in [pool.submit(run, parts[i::_WORKERS]) for i in range(_WORKERS)]:
                 done.result()
     finally:
         _PARALLEL.release()
-
-
-def _one_blas_thread():
-    """``threadpoolctl.threadpool_limits`` where installed (optional), else None."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return None
-    return threadpool_limits
 
 
 @register_acquisition()
