@@ -263,7 +263,8 @@ _WORKERS, _PARALLEL, _PARALLEL_ENTRIES = min(2, os.cpu_count() or 1), threading.
 def _pairwise_scores(W: np.ndarray, difference: np.ndarray, scores: np.ndarray) -> None:
     """Fill ``scores`` with each pair's BT mutual information; blocks alone, the same bits."""
     n, m = len(W), len(difference)
-    width = max(1, _CACHE_CHUNK // max(n, 1))
+    parallel = _WORKERS > 1 and n * m >= _PARALLEL_ENTRIES and threadpool_limits is not None
+    width = max(1, _CACHE_CHUNK // max(n, 1) // (_WORKERS if parallel else 1))  # same memory
     parts = [slice(start, min(start + width, m)) for start in range(0, m, width)]
 
     def run(share: list[slice]) -> None:
@@ -272,7 +273,6 @@ def _pairwise_scores(W: np.ndarray, difference: np.ndarray, scores: np.ndarray) 
             mean, entropy = _binary_terms(W @ difference[part].T, buffers)
             scores[part] = _entropy(np.stack([mean, 1 - mean], axis=-1)) - entropy
 
-    parallel = _WORKERS > 1 and n * m >= _PARALLEL_ENTRIES and threadpool_limits is not None
     if not (parallel and _PARALLEL.acquire(blocking=False)):
         return run(parts)
     try:
