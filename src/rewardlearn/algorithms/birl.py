@@ -7,9 +7,11 @@ the demonstrations are one
 samples its posterior with the chains of :func:`rewardlearn.inference.run_chains`: on the
 unit sphere (uniform prior; Gaussian step then renormalise, the step size adapted during
 burn-in) or by PolicyWalk (one coordinate by a fixed step inside a box). What the
-estimator adds is the planning: every step solves value iteration for every chain's
-proposal at once, warm-started from the values of the chain's current reward, which the
-chains carry as auxiliary data. All bookkeeping is in log space.
+estimator adds is the planning: every step solves every chain's proposal exactly by policy
+iteration (Howard 1960), started from the greedy policy of a few Bellman backups of the
+chain's current values, which the chains carry as auxiliary data; a linear reward's optimal
+policy changes little between neighbouring weights, so one or two exact solves suffice. All
+bookkeeping is in log space.
 """
 
 from __future__ import annotations
@@ -35,11 +37,12 @@ from rewardlearn.algorithms._base import (
 )
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
-from rewardlearn.envs.shapes import batch_of_one, unambiguous_batch
+from rewardlearn.envs.shapes import batch_of_one
 from rewardlearn.feedback.demonstrations import StateActionDemonstration, boltzmann_log_likelihood
 from rewardlearn.inference import mh, run_chains, unit_sphere
 from rewardlearn.inference.driver import check_progress
 from rewardlearn.planning import value_iteration
+from rewardlearn.planning.policy_iteration import PolicyIteration
 
 __all__ = ["BayesianIRL", "boltzmann_log_likelihood"]
 
@@ -49,6 +52,11 @@ PROPOSALS = ("sphere", "policy_walk")
 MAX_STEP_SIZE = 1e100
 """Largest proposal scale accepted: far beyond any useful step (on the unit sphere, or in
 a box, proposals are uniform long before), and small enough that squared steps stay finite."""
+
+
+SWEEPS = 5
+"""Bellman backups of the chain's current values before policy iteration takes their greedy
+policy as its start."""
 
 
 class BayesianIRL(EstimatorMixin):
@@ -68,8 +76,9 @@ class BayesianIRL(EstimatorMixin):
         target_acceptance: Acceptance rate the sphere sampler adapts towards.
         bound: Box half-width for PolicyWalk.
         reward: ``"linear"`` in the MDP's features or ``"tabular"``.
-        tol: Value-iteration tolerance for each likelihood evaluation.
-        warm_start: Start each proposal's value iteration from the chain's current values.
+        tol: Planning tolerance of the demonstration likelihood kept in ``feedback_`` (the
+            sampler itself plans exactly, by policy iteration).
+        warm_start: Start each proposal's policy iteration from the chain's current values.
         random_state: Seed or ``numpy.random.Generator``.
 
     Attributes:
@@ -193,16 +202,34 @@ class BayesianIRL(EstimatorMixin):
         the likelihood is the demonstration's own, ``sum_(s, a) n_sa log softmax(beta
         Q*(s, .))_a`` (Eq. 2); the uniform prior adds a constant inside its support.
         """
-        mdp, counts, beta, tol = (demonstration.mdp, demonstration.counts,
-                                  demonstration.beta, demonstration.tol)  # fmt: skip
+        mdp, counts, beta = demonstration.mdp, demonstration.counts, demonstration.beta
         phi, warm, box = mdp.features, self.warm_start, self.proposal != "sphere"
+        planner = PolicyIteration(mdp)
+        boltzmann_log_likelihood(np.zeros((1, *counts.shape)), counts, beta)  # checks counts
+        visited = np.flatnonzero(counts.sum(axis=1) > 0)
+        visits, pairs = counts[visited].sum(axis=1), counts.T[:, visited, None]
 
         def log_density(W: np.ndarray, values):
-            rewards = unambiguous_batch(mdp, linear_reward(phi, W))
-            result = value_iteration(mdp, rewards, tol=tol, V0=values if warm else None)
-            value = boltzmann_log_likelihood(result.Q, counts, beta)
+            R = np.asarray(linear_reward(phi, W))  # (n, S) or (n, S, A)
+            R = R.T[None] if R.ndim == 2 else R.transpose(2, 1, 0)
+            start = values.T if warm and values is not None else None
+            Q, V, _ = planner.solve(R, V0=start, sweeps=SWEEPS)
+            value = _log_likelihood(Q[:, visited], V[visited], pairs, visits, beta)
             if box:
                 value = np.where(np.all(np.abs(W) <= self.bound, axis=1), value, -np.inf)
-            return value, result.V
+            return value, np.ascontiguousarray(V.T)
 
         return log_density
+
+
+def _log_likelihood(Q, V, pairs, visits, beta: float) -> np.ndarray:
+    """:func:`boltzmann_log_likelihood` on the visited states, from ``Q`` ``(A, S', n)``.
+
+    ``V = max_a Q`` shifts the log-sum-exp, so ``sum n_sa beta (Q - V) - n_s log sum_b
+    exp(beta (Q(s, b) - V(s)))`` is the same sum without overflow (Eq. 2).
+    """
+    gap = Q - V
+    gap *= beta
+    linear = np.einsum("asn,asn->n", gap, np.broadcast_to(pairs, gap.shape))
+    np.exp(gap, out=gap)
+    return linear - visits @ np.log(gap.sum(axis=0))
