@@ -7,13 +7,14 @@ reductions over actions run over contiguous blocks.
 from __future__ import annotations
 
 import numpy as np
+from scipy.sparse import _sparsetools
 
+from rewardlearn._validation import PROBABILITY_ATOL, as_float_array
 from rewardlearn.envs.mdp import TabularMDP
 from rewardlearn.envs.shapes import (  # noqa: F401 - the planners import them from here
     VALUE_LIMIT,
     check_value_range,
     effective_steps,
-    policy_to_internal,
     resolve_horizon,
     reward_table,
     reward_to_internal,
@@ -21,6 +22,51 @@ from rewardlearn.envs.shapes import (  # noqa: F401 - the planners import them f
     unambiguous_batch,
     values_to_internal,
 )
+
+
+def policy_to_internal(mdp: TabularMDP, policy, horizon: int | None) -> tuple[np.ndarray, bool]:
+    """``rewardlearn.envs.shapes.policy_to_internal`` in fewer passes, with identical results.
+
+    The row sums are computed once (for the check and the rescaling) and the rescaled
+    policy is written straight into the internal layout.
+    """
+    S, A = mdp.n_states, mdp.n_actions
+    pi = as_float_array(policy, "policy", ndim=(2, 3) if horizon is None else (2, 3, 4))
+    if pi.shape[-2:] != (S, A):
+        raise ValueError(
+            f"policy: expected the last two dimensions (S, A) = ({S}, {A}), got {pi.shape}"
+        )
+    if pi.min() < 0:
+        raise ValueError("policy: action probabilities must be non-negative")
+    sums = pi.sum(axis=-1)
+    error = np.subtract(sums, 1.0)
+    np.abs(error, out=error)
+    if error.max() > 10 * PROBABILITY_ATOL:
+        index = tuple(int(i) for i in np.argwhere(error > 10 * PROBABILITY_ATOL)[0])
+        raise ValueError(
+            f"policy: each state's action probabilities must sum to 1, found "
+            f"{float(sums[index]):.12g} at index {index}"
+        )
+    if pi.ndim == 2:
+        internal = (pi / sums[:, None]).T[:, :, None]
+        return (internal if horizon is None else internal[None]), False
+    if horizon is not None and pi.shape[-3] not in (1, horizon):
+        raise ValueError(
+            f"policy: a time-indexed policy needs {horizon} steps (the horizon) or 1, got "
+            f"{pi.shape[-3]}; with a horizon, pass a batch of stationary policies as (n, 1, S, A)"
+        )
+    if horizon is None:  # (n, S, A) -> (A, S, n)
+        order, sums = (2, 1, 0), sums.T[None]
+    elif pi.ndim == 3:  # (H, S, A) -> (H, A, S, 1)
+        order, sums = (0, 2, 1), sums[:, None, :]
+    else:  # (n, H, S, A) -> (H, A, S, n)
+        order, sums = (1, 3, 2, 0), sums.transpose(1, 2, 0)[:, None]
+    view = pi.transpose(order)
+    internal = np.empty(view.shape)
+    np.divide(view, sums, out=internal)
+    if horizon is not None and pi.ndim == 3:
+        return internal[..., None], False
+    return internal, True
 
 
 def discounted_backup_matrix(mdp: TabularMDP, gamma: float | None = None):
@@ -34,6 +80,24 @@ def backup(matrix, V: np.ndarray, n_actions: int) -> np.ndarray:
     if n == 1:
         return (matrix @ V[:, 0]).reshape(n_actions, S, 1)
     return (matrix @ V).reshape(n_actions, S, n)
+
+
+def product_into(matrix, x: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """``out[...] = matrix @ x`` for a CSR ``matrix`` and C-contiguous ``x`` ``(m,)`` or ``(m, n)``.
+
+    The same arithmetic as ``matrix @ x`` (each row summed in order from zero), without
+    allocating the result or scipy's per-call dispatch: planners call it once per step.
+    """
+    rows, cols = matrix.shape
+    out.fill(0.0)
+    if x.ndim == 1:
+        _sparsetools.csr_matvec(rows, cols, matrix.indptr, matrix.indices, matrix.data, x, out)
+    else:
+        _sparsetools.csr_matvecs(
+            rows, cols, x.shape[1], matrix.indptr, matrix.indices, matrix.data, x.ravel(),
+            out.reshape(-1),
+        )  # fmt: skip
+    return out
 
 
 def push_forward(mdp: TabularMDP, joint: np.ndarray) -> np.ndarray:

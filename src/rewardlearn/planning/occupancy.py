@@ -18,7 +18,7 @@ from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
 from rewardlearn.planning._arrays import (
     VALUE_LIMIT,
     policy_to_internal,
-    push_forward,
+    product_into,
     resolve_horizon,
     to_public,
 )
@@ -152,14 +152,24 @@ def _forward_pass(
     S, A, n = mdp.n_states, mdp.n_actions, pi.shape[-1]
     D = np.repeat(start[0][:, None], n, axis=1)
     state_action = np.zeros((A, S, n))
+    joint, scaled = np.empty((A, S, n)), np.empty((A, S, n)) if discount != 1.0 else None
+    views = (D, state_action, joint, scaled, pi, start[:, :, None])
+    if n == 1:  # the same arithmetic on 2-D views, which numpy broadcasts faster
+        views = tuple(None if a is None else a[..., 0] for a in views)
+    D_, total, joint_, scaled_, pi_, start_ = views
+    flat = joint_.reshape(A * S, *joint_.shape[2:])
     weight = 1.0
     for t in range(H):
-        joint = D * pi[min(t, len(pi) - 1)]
-        state_action += weight * joint
+        np.multiply(D_, pi_[min(t, len(pi) - 1)], out=joint_)
+        if weight == 1.0:  # weight * joint is joint itself
+            total += joint_
+        else:
+            np.multiply(joint_, weight, out=scaled_)
+            total += scaled_
         if t + 1 < H:
-            D = push_forward(mdp, joint)
+            product_into(mdp.forward_matrix, flat, D_)
             if len(start) > 1:
-                D += start[t + 1][:, None]
+                D_ += start_[t + 1]
         weight *= discount
     return state_action.sum(axis=0), state_action
 

@@ -13,7 +13,9 @@ beta = 1e4 as stable as beta = 1.
 
 from __future__ import annotations
 
+import os
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 
 import numpy as np
@@ -35,6 +37,7 @@ from rewardlearn.planning._arrays import (
     column_chunks,
     discounted_backup_matrix,
     iteration_bound,
+    product_into,
     resolve_horizon,
     reward_to_internal,
     to_public,
@@ -44,6 +47,10 @@ from rewardlearn.planning._iterate import iterate
 from rewardlearn.planning.value_iteration import PlanningResult, value_iteration
 
 __all__ = ["boltzmann_policy", "soft_value_iteration", "softmax_policy"]
+
+THREADS = min(2, os.cpu_count() or 1)
+"""Threads over the chunks of a batch in infinite-horizon soft value iteration. The chunks
+are independent columns, so the results are those of the serial loop, bit for bit."""
 
 # exponential sums outside this range are recomputed with the exact max shift
 _SAFE_SUM = (1e-280, 1e280)
@@ -119,7 +126,7 @@ def _soft_step(
     with np.errstate(over="ignore", under="ignore"):
         np.exp(shifted, out=work)
         total = work.sum(axis=0)
-        if np.all((total > _SAFE_SUM[0]) & (total < _SAFE_SUM[1])):
+        if total.min() > _SAFE_SUM[0] and total.max() < _SAFE_SUM[1]:  # no NaN: finite input
             return np.log(total), (shifted, total)
         peak = shifted.max(axis=0)
         np.exp(shifted - peak, out=work)
@@ -171,11 +178,8 @@ def soft_value_iteration(
     if H is not None:
         if V0 is not None:
             values_to_internal(mdp, V0, R.shape[-1])  # checked, though a horizon needs no start
-        U, Z, policy = _soft_backward_induction(mdp, scaled_reward, H)
-        return PlanningResult(
-            to_public(U / beta, batched), to_public(Z / beta, batched, actions=True),
-            to_public(policy, batched, actions=True), H, 0.0, True,
-        )  # fmt: skip
+        V, Q, policy = _soft_backward_induction(mdp, scaled_reward, H, beta, batched)
+        return PlanningResult(V, Q, policy, H, 0.0, True)
     if mdp.gamma >= 1.0:
         raise ValueError("gamma: an infinite-horizon problem needs gamma < 1 (or give a horizon)")
     gamma, S, A, n = mdp.gamma, mdp.n_states, mdp.n_actions, R.shape[-1]
@@ -193,16 +197,25 @@ def soft_value_iteration(
         "extrapolate": extrapolate and not mdp.terminal.any(),
     }  # fmt: skip
     Z, policy = np.empty((A, S, n)), np.empty((A, S, n))
-    iterations, residual = 0, 0.0
-    for cols in column_chunks(n, A * S):  # cache-sized pieces of the batch
+
+    def solve(cols: slice) -> tuple[int, float]:
         work = np.empty((A, S, cols.stop - cols.start))
         step = partial(_soft_step, matrix, scaled_reward[..., cols], work)
         done = iterate(step, U[:, cols], **options)
         shifted, total = done.extras
         U[:, cols] = done.source + done.change
         Z[..., cols] = shifted + done.source
-        policy[..., cols] = work / total
-        iterations, residual = max(iterations, done.n_iter), max(residual, done.residual / beta)
+        np.divide(work, total, out=policy[..., cols])
+        return done.n_iter, done.residual / beta
+
+    chunks = column_chunks(n, A * S)  # cache-sized pieces of the batch, solved independently
+    if len(chunks) > 1 and THREADS > 1:  # numpy and scipy release the GIL inside each step
+        with ThreadPoolExecutor(min(THREADS, len(chunks))) as pool:
+            outcomes = list(pool.map(solve, chunks))
+    else:
+        outcomes = [solve(cols) for cols in chunks]
+    iterations = max(count for count, _ in outcomes)
+    residual = max(0.0, *(value for _, value in outcomes))
     converged = residual < tol
     if not converged:
         warnings.warn(
@@ -211,30 +224,49 @@ def soft_value_iteration(
             ConvergenceWarning,
             stacklevel=2,
         )
-    return PlanningResult(
-        to_public(U / beta, batched), to_public(Z / beta, batched, actions=True),
-        to_public(policy, batched, actions=True), iterations, residual, converged,
-    )  # fmt: skip
+    if beta != 1.0:  # x / 1.0 is x: skip the copy
+        U /= beta
+        Z /= beta
+    V, Q = to_public(U, batched), to_public(Z, batched, actions=True)
+    Z = None  # free the internal array before the policy is converted
+    policy = to_public(policy, batched, actions=True)
+    return PlanningResult(V, Q, policy, iterations, residual, converged)
 
 
 def _soft_backward_induction(
-    mdp: TabularMDP, scaled_reward: np.ndarray, H: int
+    mdp: TabularMDP, scaled_reward: np.ndarray, H: int, beta: float, batched: bool
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Finite-horizon soft backup: ``beta V`` (H, S, n), ``beta Q`` and pi (H, A, S, n)."""
+    """Finite-horizon soft backup, returned in the public layout: V, Q and pi.
+
+    Each step works on cache-sized ``(A, S, n)`` scratch arrays (one sparse product, then a
+    log-sum-exp over the contiguous action blocks with the exact max shift, in place) and
+    writes its slice of the results once, already transposed to ``([n,] H, S[, A])``.
+    """
     S, A, n = mdp.n_states, mdp.n_actions, scaled_reward.shape[-1]
     matrix = discounted_backup_matrix(mdp)
-    U = np.empty((H, S, n))
-    Z = np.empty((H, A, S, n))
-    policy = np.empty((H, A, S, n))
-    U_next = np.zeros((S, n))
+    V, Q, policy = np.empty((n, H, S)), np.empty((n, H, S, A)), np.empty((n, H, S, A))
+    Z, pt = np.empty((A, S, n)), np.empty((A, S, n))
+    peak, total, U_next = np.empty((S, n)), np.empty((S, n)), np.zeros((S, n))
+    reward = scaled_reward
+    if n == 1:  # the same arithmetic on 2-D views, which numpy broadcasts faster
+        Z, pt, reward, peak, total, U_next = (
+            a[..., 0] for a in (Z, pt, reward, peak, total, U_next)
+        )
+    flat = Z.reshape(A * S, *Z.shape[2:])
     with np.errstate(under="ignore"):
         for t in range(H - 1, -1, -1):
-            np.add(backup(matrix, U_next, A), scaled_reward, out=Z[t])
-            peak = Z[t].max(axis=0)
-            np.subtract(Z[t], peak, out=policy[t])
-            np.exp(policy[t], out=policy[t])
-            total = policy[t].sum(axis=0)
-            policy[t] /= total
-            U_next = peak + np.log(total)
-            U[t] = U_next
-    return U, Z, policy
+            product_into(matrix, U_next, flat)
+            Z += reward
+            np.max(Z, axis=0, out=peak)
+            np.subtract(Z, peak, out=pt)
+            np.exp(pt, out=pt)
+            np.sum(pt, axis=0, out=total)
+            pt /= total
+            np.log(total, out=U_next)
+            U_next += peak
+            np.divide(U_next.T, beta, out=V[:, t].reshape(U_next.T.shape))
+            np.divide(Z.T, beta, out=Q[:, t].reshape(Z.T.shape))
+            np.copyto(policy[:, t].reshape(pt.T.shape), pt.T)
+    if batched:
+        return V, Q, policy
+    return V[0], Q[0], policy[0]
