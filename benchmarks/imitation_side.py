@@ -10,6 +10,11 @@ settings as JSON, and reads the last line it prints: ``{"method", "return", "ret
 
 Run: python benchmarks/imitation_side.py --task Hopper-v4 --demos DEMOS.npz --method gail
      --timesteps 100000 --settings '{...}' [--seed 0]
+
+``--mce MDP.npz [--repeat N]`` instead times ``imitation``'s tabular finite-horizon planner,
+``mce_partition_fh`` + ``mce_occupancy_measures``, on the MDP that ``benchmarks/planning.py``
+writes (``transitions`` ``(S, A, S)``, ``reward`` ``(S,)``, ``initial``, ``horizon``) and
+prints ``{"seconds", "policy"}``: the best time and the step-0 policy ``(S, A)``.
 """
 
 from __future__ import annotations
@@ -191,9 +196,37 @@ def preferences(task: str, settings: dict, timesteps: int, seed: int):
     return learner
 
 
+def mce_planner(path: str, repeat: int) -> dict:
+    """Best time of imitation's soft backup + occupancy measures on the saved MDP."""
+    from types import SimpleNamespace
+
+    from imitation.algorithms.mce_irl import mce_occupancy_measures, mce_partition_fh
+
+    data = np.load(path)
+    P, reward = data["transitions"], data["reward"]
+    S, A, _ = P.shape
+    env = SimpleNamespace(
+        state_dim=S, action_dim=A, horizon=int(data["horizon"]), transition_matrix=P,
+        initial_state_dist=data["initial"], reward_matrix=reward,
+    )  # fmt: skip
+    best, policy = np.inf, None
+    for _ in range(repeat):
+        start = time.perf_counter()
+        _, _, pi = mce_partition_fh(env, reward=reward)
+        mce_occupancy_measures(env, reward=reward, pi=pi)
+        best, policy = min(best, time.perf_counter() - start), pi
+    return {"seconds": best, "policy": policy[0].tolist()}
+
+
 def main() -> None:
     """Fit one method and print its result as one JSON line."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--mce")
+    parser.add_argument("--repeat", type=int, default=5)
+    if parser.parse_known_args()[0].mce:
+        args = parser.parse_known_args()[0]
+        print(json.dumps(mce_planner(args.mce, args.repeat)))
+        return
     parser.add_argument("--task", required=True)
     parser.add_argument("--demos")
     parser.add_argument("--method", required=True,

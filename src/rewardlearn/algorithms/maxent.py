@@ -183,12 +183,12 @@ def reward_gradient(
     """
     soft = soft_value_iteration(mdp, batch_of_one(mdp, reward), horizon=H, tol=1e-11, V0=V0)
     soft = replace(soft, V=soft.V[0], Q=soft.Q[0], policy=soft.policy[0])
-    log_policy = soft.Q - soft.V[..., None]
     index = (pairs.states, pairs.actions)
     if H is not None:
         index = (pairs.steps, *index)
+    log_policy = soft.Q[index] - soft.V[index[:-1]]  # only at the demonstrated pairs
     discount = mdp.gamma**pairs.steps
-    value = float(discount @ log_policy[index]) / pairs.n_demos
+    value = float(discount @ log_policy) / pairs.n_demos
     # a sparse LU is exact and fastest for small MDPs; iterate for large ones
     method = "direct" if mdp.n_states <= DIRECT_SOLVE_STATES else "iterative"
     visits = signed_occupancy(
