@@ -1,20 +1,31 @@
 """Time to answer one query of each kind, in process: check, store, update, pick the next.
 
 For each domain and query kind, a session of 12 answers (the first two are a warm-up);
-prints the median and the slowest of the other ten. The answers are fixed, not sampled,
-so the figures measure the machinery, not a teacher.
+prints the wall-clock median and slowest of the other ten, and the process CPU time per
+answer (p50 / p95) beside the goals: Driver comparisons <= 3 ms of CPU (so one process
+sustains >= 300 answers/s, printed), gridworld demonstrations <= 50 ms, critiques <= 20 ms.
+The answers are fixed, not sampled, so the figures measure the machinery, not a teacher;
+the process's peak resident memory is printed last. BLAS runs one thread, as in each
+process of ``rewardlearn serve --workers N`` (set OPENBLAS_NUM_THREADS to override): on a
+busy 2-core machine its idle threads otherwise spin and multiply the CPU time per answer.
 
     python benchmarks/session_kinds.py
 """
 
-import tempfile
-import time
-from pathlib import Path
+import os
 
-import numpy as np
+for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_name, "1")  # before numpy loads BLAS; as serve --workers does
 
-from rewardlearn.humans import SessionManager
-from rewardlearn.humans.domains import make_domain
+import resource  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from rewardlearn.humans import SessionManager  # noqa: E402
+from rewardlearn.humans.domains import make_domain  # noqa: E402
 
 ANSWERS = {
     "comparison": lambda k, query, domain: {"choice": (0, 1, "equal")[k % 3]},
@@ -35,8 +46,16 @@ def walk(domain, start: int, steps: int) -> list[int]:
     return path
 
 
+GOALS_MS = {("driver", "comparison"): 3.0, ("gridworld", "demonstration"): 50.0,
+            ("gridworld", "critique"): 20.0}  # fmt: skip
+"""Goals for the process CPU time of one answer."""
+
+
 def main() -> None:
-    print(f"{'domain':10s} {'query':14s} {'median ms':>10s} {'max ms':>8s}")
+    print(
+        f"{'domain':10s} {'query':14s} {'median ms':>10s} {'max ms':>8s} "
+        f"{'CPU p50 ms':>11s} {'CPU p95 ms':>11s} {'goal ms':>8s}"
+    )
     with tempfile.TemporaryDirectory() as folder:
         for env in ("driver", "gridworld"):
             domain = make_domain(env)
@@ -44,14 +63,25 @@ def main() -> None:
             for kind in domain.query_kinds:
                 token = manager.create(query=kind, seed=0)
                 state = manager.state(token)
-                times = []
+                times, cpu = [], []
                 for k in range(12):
                     answer = ANSWERS[kind](k, state["query"], domain)
-                    started = time.perf_counter()
+                    started, started_cpu = time.perf_counter(), time.process_time()
                     state = manager.answer(token, state["query"]["id"], answer)
                     times.append(time.perf_counter() - started)
-                kept = np.array(times[2:]) * 1e3
-                print(f"{env:10s} {kind:14s} {np.median(kept):10.1f} {kept.max():8.1f}")
+                    cpu.append(time.process_time() - started_cpu)
+                kept, kept_cpu = np.array(times[2:]) * 1e3, np.array(cpu[2:]) * 1e3
+                p50, p95 = np.percentile(kept_cpu, [50, 95])
+                goal = GOALS_MS.get((env, kind))
+                print(
+                    f"{env:10s} {kind:14s} {np.median(kept):10.1f} {kept.max():8.1f} "
+                    f"{p50:11.1f} {p95:11.1f} {'' if goal is None else f'{goal:8.0f}'}"
+                )
+                if (env, kind) == ("driver", "comparison"):
+                    print(f"  one process sustains {1e3 / p50:.0f} Driver comparison answers/s "
+                          "of CPU (goal >= 300)")  # fmt: skip
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
+    print(f"peak resident memory: {peak:.0f} MB")
 
 
 if __name__ == "__main__":
