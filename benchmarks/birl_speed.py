@@ -2,6 +2,9 @@
 
 Run: python benchmarks/birl_speed.py [--repeats N]
 
+Both planners of :class:`~rewardlearn.algorithms.BayesianIRL` are timed: value iteration
+(the default) and exact policy iteration (``planner="policy_iteration"``).
+
 Goals (2-core machine, 8 features, gamma 0.95): 8x8 grid >= 5,000 steps/s on one chain and
 >= 20,000 on 8; 32x32 grid >= 1,000 and >= 2,000. The baseline is Bayesian IRL as it is
 usually written (Ramachandran & Amir 2007): every chain's proposal planned by value
@@ -30,12 +33,16 @@ def world(size: int):
     return mdp, rl.data.rollouts(mdp, expert, 20, 30, rng=1)
 
 
-def ours(mdp, demos, n_chains: int, steps: int) -> None:
+def ours(mdp, demos, n_chains: int, steps: int, planner: str = "value_iteration") -> None:
     per_chain = steps // n_chains
     BayesianIRL(
         n_samples=per_chain * n_chains // 2, burn_in=per_chain // 2, n_chains=n_chains,
-        tol=1e-6, random_state=0,
+        tol=1e-6, planner=planner, random_state=0,
     ).fit(mdp, demos)  # fmt: skip
+
+
+def exact(mdp, demos, n_chains: int, steps: int) -> None:
+    ours(mdp, demos, n_chains, steps, "policy_iteration")
 
 
 def baseline(mdp, demos, n_chains: int, steps: int, beta=10.0, tol=1e-6, step=0.2) -> None:
@@ -98,14 +105,16 @@ def main() -> None:
         mdp, demos = world(size)
         steps = STEPS[size]
         for n_chains in (1, 8):
-            rate = best_rate(ours, mdp, demos, n_chains, steps, repeats)
             plain = best_rate(baseline, mdp, demos, n_chains, steps, repeats)
-            memory = peak(ours, mdp, demos, n_chains, steps)
-            print(
-                f"Bayesian IRL {size}x{size} grid, {n_chains} chain(s): {rate:,.0f} steps/s "
-                f"(goal {GOALS[size, n_chains]:,}); plain warm-started value-iteration BIRL "
-                f"{plain:,.0f} steps/s, ratio {rate / plain:.1f}x; peak memory {memory:.2f} MiB"
-            )
+            for label, run in (("value iteration", ours), ("policy iteration", exact)):
+                rate = best_rate(run, mdp, demos, n_chains, steps, repeats)
+                memory = peak(run, mdp, demos, n_chains, steps)
+                print(
+                    f"Bayesian IRL {size}x{size} grid, {n_chains} chain(s), {label}: "
+                    f"{rate:,.0f} steps/s (goal {GOALS[size, n_chains]:,}); plain warm-started "
+                    f"value-iteration BIRL {plain:,.0f} steps/s, ratio {rate / plain:.1f}x; "
+                    f"peak memory {memory:.2f} MiB"
+                )
 
 
 if __name__ == "__main__":

@@ -1,8 +1,9 @@
 """Seeded Bayesian IRL runs against reference draws saved in ``tests/data/birl_reference.npz``.
 
-The reference was drawn when the likelihood was planned by value iteration to ``tol``; the
-planner now returns exact optimal action values. The Metropolis-Hastings decisions must not
-change: the PolicyWalk draws (fixed steps) are equal, and the sphere draws, whose adapted step
+The reference was drawn with the likelihood planned by value iteration to ``tol``. That
+planner must reproduce it exactly; the exact planner (``planner="policy_iteration"``) must
+not change the Metropolis-Hastings decisions: the PolicyWalk draws (fixed steps) are equal, and
+the sphere draws, whose adapted step
 sizes see the log densities, agree to ``SAMPLE_ATOL`` (measured: 3e-6, and 3e-4 with slip,
 where the step sizes drift apart furthest); every log posterior agrees to
 ``LOG_POSTERIOR_RTOL`` (measured: 4e-5, the value-iteration error ``tol / (1 - gamma)``
@@ -48,10 +49,11 @@ def world(name):
     return mdp, rl.data.rollouts(mdp, expert, 6, 12, rng=2)
 
 
-def run(case):
+def run(case, planner="value_iteration"):
     name, settings = CASES[case]
     mdp, demos = world(name)
-    return BayesianIRL(beta=5.0, random_state=7, **settings).fit(mdp, demos)
+    birl = BayesianIRL(beta=5.0, random_state=7, planner=planner, **settings)
+    return birl.fit(mdp, demos)
 
 
 def draws():
@@ -67,9 +69,19 @@ def draws():
 
 
 @pytest.mark.parametrize("case", sorted(CASES))
-def test_draws_match_the_reference(case):
+def test_value_iteration_replays_the_reference_exactly(case):
     reference = np.load(REFERENCE)
     birl = run(case)
+    assert birl.acceptance_rate_ == reference[f"{case}_acceptance"]
+    np.testing.assert_array_equal(birl.samples_, reference[f"{case}_samples"])
+    np.testing.assert_array_equal(birl.log_posterior_, reference[f"{case}_log_posterior"])
+    np.testing.assert_array_equal(birl.mean_weights_, reference[f"{case}_mean"])
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_policy_iteration_draws_match_the_reference(case):
+    reference = np.load(REFERENCE)
+    birl = run(case, "policy_iteration")
     assert birl.acceptance_rate_ == reference[f"{case}_acceptance"]
     atol = 0.0 if CASES[case][1].get("proposal") == "policy_walk" else SAMPLE_ATOL
     np.testing.assert_allclose(birl.samples_, reference[f"{case}_samples"], rtol=0, atol=atol)
@@ -79,8 +91,9 @@ def test_draws_match_the_reference(case):
     )
 
 
-def test_seeded_runs_are_bit_identical():
-    first, second = run("sphere_4"), run("sphere_4")
+@pytest.mark.parametrize("planner", ["value_iteration", "policy_iteration"])
+def test_seeded_runs_are_bit_identical(planner):
+    first, second = run("sphere_4", planner), run("sphere_4", planner)
     np.testing.assert_array_equal(first.samples_, second.samples_)
     np.testing.assert_array_equal(first.log_posterior_, second.log_posterior_)
 

@@ -7,11 +7,13 @@ the demonstrations are one
 samples its posterior with the chains of :func:`rewardlearn.inference.run_chains`: on the
 unit sphere (uniform prior; Gaussian step then renormalise, the step size adapted during
 burn-in) or by PolicyWalk (one coordinate by a fixed step inside a box). What the
-estimator adds is the planning: every step solves every chain's proposal exactly by policy
-iteration (Howard 1960), started from the greedy policy of a few Bellman backups of the
-chain's current values, which the chains carry as auxiliary data; a linear reward's optimal
-policy changes little between neighbouring weights, so one or two exact solves suffice. All
-bookkeeping is in log space.
+estimator adds is the planning: every step solves value iteration for every chain's
+proposal at once, warm-started from the values of the chain's current reward, which the
+chains carry as auxiliary data. With ``planner="policy_iteration"`` each proposal is solved
+exactly instead, by policy iteration (Howard 1960) started from the greedy policy of a few
+Bellman backups of the chain's current values: a linear reward's optimal policy changes
+little between neighbouring weights, so one or two exact solves suffice. All bookkeeping is
+in log space.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ from rewardlearn.algorithms._base import (
 )
 from rewardlearn.data.trajectory import Trajectory
 from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
-from rewardlearn.envs.shapes import batch_of_one
+from rewardlearn.envs.shapes import batch_of_one, unambiguous_batch
 from rewardlearn.feedback.demonstrations import StateActionDemonstration, boltzmann_log_likelihood
 from rewardlearn.inference import mh, run_chains, unit_sphere
 from rewardlearn.inference.driver import check_progress
@@ -47,6 +49,7 @@ from rewardlearn.planning.policy_iteration import PolicyIteration
 __all__ = ["BayesianIRL", "boltzmann_log_likelihood"]
 
 PROPOSALS = ("sphere", "policy_walk")
+PLANNERS = ("value_iteration", "policy_iteration")
 
 
 MAX_STEP_SIZE = 1e100
@@ -76,9 +79,10 @@ class BayesianIRL(EstimatorMixin):
         target_acceptance: Acceptance rate the sphere sampler adapts towards.
         bound: Box half-width for PolicyWalk.
         reward: ``"linear"`` in the MDP's features or ``"tabular"``.
-        tol: Planning tolerance of the demonstration likelihood kept in ``feedback_`` (the
-            sampler itself plans exactly, by policy iteration).
-        warm_start: Start each proposal's policy iteration from the chain's current values.
+        tol: Value-iteration tolerance for each likelihood evaluation.
+        warm_start: Start each proposal's planning from the chain's current values.
+        planner: ``"value_iteration"`` (to ``tol``) or ``"policy_iteration"`` (exact; the
+            draws agree with value iteration's to the value error ``tol / (1 - gamma)``).
         random_state: Seed or ``numpy.random.Generator``.
 
     Attributes:
@@ -108,6 +112,7 @@ class BayesianIRL(EstimatorMixin):
         reward: str = "linear",
         tol: float = 1e-6,
         warm_start: bool = True,
+        planner: str = "value_iteration",
         random_state=None,
     ) -> None:
         self.beta = beta
@@ -122,6 +127,7 @@ class BayesianIRL(EstimatorMixin):
         self.reward = reward
         self.tol = tol
         self.warm_start = warm_start
+        self.planner = planner
         self.random_state = random_state
 
     def _check(self) -> None:
@@ -143,6 +149,7 @@ class BayesianIRL(EstimatorMixin):
         check_positive(self.bound, "bound", "finite box half-width")
         check_tol(self.tol)
         check_bool(self.warm_start, "warm_start")
+        check_choice(self.planner, "planner", PLANNERS)
         as_rng(self.random_state, "random_state")  # checked here; the stream is drawn in fit
 
     def fit(
@@ -202,8 +209,20 @@ class BayesianIRL(EstimatorMixin):
         the likelihood is the demonstration's own, ``sum_(s, a) n_sa log softmax(beta
         Q*(s, .))_a`` (Eq. 2); the uniform prior adds a constant inside its support.
         """
-        mdp, counts, beta = demonstration.mdp, demonstration.counts, demonstration.beta
+        mdp, counts, beta, tol = (demonstration.mdp, demonstration.counts,
+                                  demonstration.beta, demonstration.tol)  # fmt: skip
         phi, warm, box = mdp.features, self.warm_start, self.proposal != "sphere"
+        if self.planner == "value_iteration":
+
+            def log_density(W: np.ndarray, values):
+                rewards = unambiguous_batch(mdp, linear_reward(phi, W))
+                result = value_iteration(mdp, rewards, tol=tol, V0=values if warm else None)
+                value = boltzmann_log_likelihood(result.Q, counts, beta)
+                if box:
+                    value = np.where(np.all(np.abs(W) <= self.bound, axis=1), value, -np.inf)
+                return value, result.V
+
+            return log_density
         planner = PolicyIteration(mdp)
         boltzmann_log_likelihood(np.zeros((1, *counts.shape)), counts, beta)  # checks counts
         visited = np.flatnonzero(counts.sum(axis=1) > 0)
