@@ -264,7 +264,7 @@ def _pairwise_scores(W: np.ndarray, difference: np.ndarray, scores: np.ndarray) 
     """Fill ``scores`` with each pair's BT mutual information; blocks alone, the same bits."""
     n, m = len(W), len(difference)
     parallel = _WORKERS > 1 and n * m >= _PARALLEL_ENTRIES and threadpool_limits is not None
-    width = max(1, _CACHE_CHUNK // max(n, 1) // (_WORKERS if parallel else 1))  # same memory
+    width = max(1, min(m, _CACHE_CHUNK // max(n, 1) // (_WORKERS if parallel else 1)))
     parts = [slice(start, min(start + width, m)) for start in range(0, m, width)]
 
     def run(share: list[slice]) -> None:
