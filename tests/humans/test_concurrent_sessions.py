@@ -94,7 +94,7 @@ def test_two_processes_answering_one_session(tmp_path, seed):
 
 
 def test_two_processes_answering_one_session_on_postgresql(postgres_url):
-    _two_processes_answer_one_session(postgres_url, 0, total=20)
+    _two_processes_answer_one_session(postgres_url, 0, total=60)
 
 
 def _two_processes_answer_one_session(db, seed: int, *, total: int) -> None:
