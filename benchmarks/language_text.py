@@ -44,9 +44,14 @@ from rewardlearn.language import (
     TextRewardModel,
     make_text_task,
     rank_responses,
-    select_to_rank,
 )
-from rewardlearn.language.text_reward import ranking_pairs
+from rewardlearn.language.ranking_experiment import (
+    pairwise_accuracy,
+    ranking_queries,
+    ranking_texts,
+    selection_curve,
+    split_responses,
+)
 
 K, BETA = 4, 2.0
 
@@ -61,70 +66,38 @@ def sentences(n: int, task, rng: np.random.Generator) -> list[str]:
     return sorted(made)
 
 
-def accuracy(rankings, score) -> float:
-    """Share of the pairs of each ranking (best first) that ``score`` orders alike."""
-    pairs = ranking_pairs(rankings.shape[1])
-    winner, loser = score[rankings[:, pairs[:, 0]]], score[rankings[:, pairs[:, 1]]]
-    return float(np.mean(winner > loser) + 0.5 * np.mean(winner == loser))
-
-
 def queries(task, mask, m, rng, size=K) -> np.ndarray:
-    """Queries (m) of ``size`` responses, each among one random prompt's responses in mask."""
-    return np.array(
-        [
-            rng.choice(np.flatnonzero(mask & (task.prompt_of == p)), size, replace=False)
-            for p in rng.integers(len(task.prompts), size=m)
-        ]
-    )
-
-
-def texts(task, rows) -> list[list[str]]:
-    return [[task.responses[i] for i in row] for row in rows]
-
-
-def split(task, rng) -> np.ndarray:
-    train = np.zeros(len(task.responses), bool)
-    for p in range(len(task.prompts)):
-        idx = task.responses_to(p)
-        train[rng.choice(idx, len(idx) // 2, replace=False)] = True
-    return train
+    return ranking_queries(task, mask, m, rng, size=size)
 
 
 def learned_reward(task, encoder, n_rankings: int, seed: int):
     rng = np.random.default_rng(seed)
-    train = split(task, rng)
+    train = split_responses(task, rng)
     taught = rank_responses(task.reward, queries(task, train, n_rankings, rng), BETA, rng=rng)
     held = rank_responses(task.reward, queries(task, ~train, 400, rng), BETA, rng=rng)
-    model = TextRewardModel(encoder, random_state=seed).fit(texts(task, taught))
+    model = TextRewardModel(encoder, random_state=seed).fit(ranking_texts(task, taught))
     reward = model.reward(list(task.responses))
     gains = []
     for drawn in queries(task, ~train, 100, rng, size=16):
         kept = drawn[model.best_of_n([task.responses[i] for i in drawn], 16)]
         gains.append(task.reward[kept] - task.reward[drawn].mean())
-    return accuracy(held, reward), accuracy(held, task.reward), float(np.mean(gains))
+    return (
+        pairwise_accuracy(held, reward),
+        pairwise_accuracy(held, task.reward),
+        float(np.mean(gains)),
+    )
 
 
 def active_curves(task, encoder, seed: int, rounds: int = 5) -> dict[str, list[float]]:
     rng = np.random.default_rng(1000 + seed)
-    train = split(task, rng)
+    train = split_responses(task, rng)
     held = rank_responses(task.reward, queries(task, ~train, 300, rng), BETA, rng=rng)
     start = list(rank_responses(task.reward, queries(task, train, 10, rng), BETA, rng=rng))
     curves = {}
     for method in ("active", "random"):
-        asked, chooser, curve = list(start), np.random.default_rng(seed), []
-        for round_ in range(rounds):
-            model = TextRewardModel(encoder, n_heads=5, epochs=200, random_state=round_)
-            model.fit(texts(task, asked))
-            curve.append(accuracy(held, model.reward(list(task.responses))))
-            picked = []
-            for pool in queries(task, train, 10, chooser, size=12):
-                if method == "active":
-                    samples = model.reward_samples([task.responses[i] for i in pool])
-                    picked.append(pool[select_to_rank(samples, K, rng=chooser)])
-                else:
-                    picked.append(chooser.choice(pool, K, replace=False))
-            asked += list(rank_responses(task.reward, np.array(picked), BETA, rng=chooser))
-        curves[method] = curve
+        curves[method] = selection_curve(task, encoder, train, held, start, method=method,
+                                         rounds=rounds, rng=np.random.default_rng(seed), K=K,
+                                         beta=BETA)  # fmt: skip
     return curves
 
 

@@ -326,3 +326,30 @@ spec(LAYER, "language.LatentSpace.scores",
       Arg("sentences", list(TEXTS[:2]), _sentences2(("sentences",)))],
      lambda **kw: space().scores(**kw), examples=30,
      requires=("language.LatentSpace",))  # fmt: skip
+
+
+def _mask(w, v):
+    return bad([None, np.ones(3, bool), v.astype(int), "all"], [~v])
+
+
+spec(LAYER, "language.pairwise_accuracy",
+     [Arg("rankings", np.array([[0, 1, 2], [3, 2, 1]]), lambda w, v: array_kind(v)),
+      Arg("score", lambda w: np.linspace(1.0, 0.0, 6), lambda w, v: array_kind(v))],
+     lambda **kw: _lang().pairwise_accuracy(**kw), examples=30,
+     requires=("language.pairwise_accuracy",))  # fmt: skip
+
+spec(LAYER, "language.split_responses", [RNG],
+     lambda **kw: _lang().split_responses(task(), **kw), examples=15,
+     requires=("language.split_responses",))  # fmt: skip
+
+spec(LAYER, "language.ranking_queries",
+     [Arg("mask", lambda w: np.ones(len(task().responses), bool), _mask),
+      Arg("m", 3, int_kind(1, high=10**5, huge=False)), RNG,
+      Arg("size", 2, int_kind(1, high=2))],
+     lambda **kw: _lang().ranking_queries(task(), **kw), examples=30,
+     requires=("language.ranking_queries",))  # fmt: skip
+
+spec(LAYER, "language.ranking_texts",
+     [Arg("rows", np.array([[0, 1], [2, 3]]), lambda w, v: array_kind(v))],
+     lambda **kw: _lang().ranking_texts(task(), **kw), examples=20,
+     requires=("language.ranking_texts",))  # fmt: skip

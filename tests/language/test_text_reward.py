@@ -1,32 +1,29 @@
 import numpy as np
 import pytest
-from language_helpers import pairwise_accuracy
+
+from rewardlearn.language.ranking_experiment import (
+    pairwise_accuracy,
+    ranking_queries,
+    ranking_texts,
+    selection_curve,
+    split_responses,
+)
 
 K, BETA = 4, 2.0
 
 
 def split(task, seed):
-    """Half of each prompt's responses to train on; rankings drawn within one prompt."""
+    """Half of each prompt's responses to train on, and the generator that drew them."""
     rng = np.random.default_rng(seed)
-    train = np.zeros(len(task.responses), bool)
-    for p in range(len(task.prompts)):
-        idx = task.responses_to(p)
-        train[rng.choice(idx, len(idx) // 2, replace=False)] = True
-    return train, rng
+    return split_responses(task, rng), rng
 
 
 def queries(task, mask, m, rng, size=K):
-    prompts = rng.integers(len(task.prompts), size=m)
-    return np.array(
-        [
-            rng.choice(np.flatnonzero(mask & (task.prompt_of == p)), size, replace=False)
-            for p in prompts
-        ]
-    )
+    return ranking_queries(task, mask, m, rng, size=size)
 
 
 def texts(task, rows):
-    return [[task.responses[i] for i in row] for row in rows]
+    return ranking_texts(task, rows)
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +62,7 @@ def test_best_of_16_raises_the_true_reward_over_random_choice(task, fitted):
 
 
 def test_active_selection_is_no_worse_than_random(task, encoder):
-    from rewardlearn.language import TextRewardModel, rank_responses, select_to_rank
+    from rewardlearn.language import rank_responses
 
     curves = {"active": [], "random": []}
     for seed in range(3):
@@ -73,20 +70,9 @@ def test_active_selection_is_no_worse_than_random(task, encoder):
         held_out = rank_responses(task.reward, queries(task, ~train, 300, rng), BETA, rng=rng)
         start = list(rank_responses(task.reward, queries(task, train, 10, rng), BETA, rng=rng))
         for method, curve in curves.items():
-            asked, chooser, accuracy = list(start), np.random.default_rng(seed), []
-            for round_ in range(4):
-                model = TextRewardModel(encoder, n_heads=5, epochs=200, random_state=round_)
-                model.fit(texts(task, asked))
-                accuracy.append(pairwise_accuracy(held_out, model.reward(list(task.responses))))
-                picked = []
-                for pool in queries(task, train, 10, chooser, size=12):
-                    if method == "active":
-                        samples = model.reward_samples([task.responses[i] for i in pool])
-                        picked.append(pool[select_to_rank(samples, K, rng=chooser)])
-                    else:
-                        picked.append(chooser.choice(pool, K, replace=False))
-                asked += list(rank_responses(task.reward, np.array(picked), BETA, rng=chooser))
-            curve.append(accuracy)
+            chooser = np.random.default_rng(seed)
+            curve.append(selection_curve(task, encoder, train, held_out, start, method=method,
+                                         rounds=4, rng=chooser, K=K, beta=BETA))  # fmt: skip
     active, random = np.mean(curves["active"]), np.mean(curves["random"])
     assert active >= random - 0.03, (active, random)
 

@@ -7,6 +7,8 @@
 - :class:`TextRewardModel` (``text_reward``): frozen encoder plus a trained head, fitted to
   K-wise rankings with the InstructGPT loss; best-of-n with the learned reward.
 - :func:`select_to_rank` (``selection``): which K responses to ask a person to rank.
+- :func:`selection_curve`, :func:`pairwise_accuracy` (``ranking_experiment``): held-out
+  accuracy of the text reward model as rankings are asked, by disagreement or at random.
 
 Comparative language feedback (Yang et al., CoRL 2024):
 
@@ -49,6 +51,13 @@ from rewardlearn.language.phrases import (
     describe_differences,
     expand,
     meaning_directions,
+)
+from rewardlearn.language.ranking_experiment import (
+    pairwise_accuracy,
+    ranking_queries,
+    ranking_texts,
+    selection_curve,
+    split_responses,
 )
 from rewardlearn.language.reacher_data import reacher_trajectories
 from rewardlearn.language.selection import disagreement, select_to_rank
@@ -105,8 +114,13 @@ __all__ = [
     "language_pairs",
     "make_text_task",
     "meaning_directions",
+    "pairwise_accuracy",
     "rank_responses",
+    "ranking_queries",
+    "ranking_texts",
     "reacher_trajectories",
     "select_to_rank",
+    "selection_curve",
+    "split_responses",
     "text_attributes",
 ]
