@@ -25,32 +25,14 @@ import subprocess
 import sys
 import tempfile
 import time
-import urllib.request
 from pathlib import Path
 
 import numpy as np
 
 from rewardlearn.humans import open_store
-from web_load import free_port, person
+from web_load import free_port, person, start_server
 
 TESTS = Path(__file__).resolve().parents[1] / "tests"
-
-
-def start_server(db: str, port: int, answers: int, workers: int) -> subprocess.Popen:
-    process = subprocess.Popen(
-        [sys.executable, "-m", "rewardlearn", "serve", "--db", db, "--port", str(port),
-         "--queries", str(answers), "--workers", str(workers)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
-    )  # fmt: skip
-    for _ in range(900):
-        try:
-            with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/config", timeout=1):
-                return process
-        except OSError:
-            if process.poll() is not None:
-                raise RuntimeError("the server exited") from None
-            time.sleep(0.1)
-    raise RuntimeError("server did not start")
 
 
 def stop_server(process: subprocess.Popen) -> None:

@@ -34,17 +34,20 @@ def free_port() -> int:
         return probe.getsockname()[1]
 
 
-def start_server(db: Path, port: int, answers: int) -> subprocess.Popen:
+def start_server(db, port: int, answers: int, workers: int = 1) -> subprocess.Popen:
+    """``rewardlearn serve`` on ``db`` (a path or a URL), once it answers on ``port``."""
     process = subprocess.Popen(
         [sys.executable, "-m", "rewardlearn", "serve", "--db", str(db), "--port", str(port),
-         "--queries", str(answers)],
+         "--queries", str(answers), "--workers", str(workers)],
         stdout=subprocess.DEVNULL, stderr=subprocess.STDOUT,
     )  # fmt: skip
-    for _ in range(600):
+    for _ in range(900):
         try:
             with urllib.request.urlopen(f"http://127.0.0.1:{port}/api/config", timeout=1):
                 return process
         except OSError:
+            if process.poll() is not None:
+                raise RuntimeError("the server exited") from None
             time.sleep(0.1)
     raise RuntimeError("server did not start")
 
