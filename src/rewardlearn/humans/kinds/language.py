@@ -23,7 +23,6 @@ import importlib.util
 
 import numpy as np
 
-from rewardlearn.feedback.choices import Choice
 from rewardlearn.feedback.language import LanguageComparison
 from rewardlearn.humans.kinds.base import InvalidAnswerError, register
 from rewardlearn.humans.kinds.pooled import PoolKind
@@ -113,10 +112,7 @@ class LanguageKind(PoolKind):
     def next_record(self, settings, belief, domain, rng, used: set) -> dict:
         """The pair the acquisition function scores highest, of :data:`SCORED_PAIRS` not asked.
 
-        The pairs scored are drawn with the query's generator. They are scored as the
-        :class:`~rewardlearn.feedback.Choice` of the same options, whose answer
-        probabilities a language comparison shares (and which the acquisition functions
-        score on their fastest path).
+        The pairs scored are drawn with the query's generator.
         """
         from rewardlearn.humans.pools import pool_members, spread_subset
 
@@ -124,8 +120,7 @@ class LanguageKind(PoolKind):
         unasked = np.setdiff1d(np.arange(len(candidates.options)), np.fromiter(used, int))
         if len(unasked) > SCORED_PAIRS:
             unasked = np.sort(rng.choice(unasked, SCORED_PAIRS, replace=False))
-        # the same answer probabilities as a plain choice, which acquisitions score fastest
-        scored = Choice(candidates.options[unasked], None, beta=candidates.beta)
+        scored = LanguageComparison(candidates.options[unasked], None, beta=candidates.beta)
         samples = spread_subset(belief.samples, settings.scoring_samples)
         scores = self.scores(scored, samples, settings.acquisition, rng)
         best = int(unasked[np.argmax(scores)])
