@@ -18,9 +18,11 @@ Both sides share one setting (``SETTINGS``): PPO learners (8 envs x 256 steps a 
 batch 64, 10 epochs, learning rate 3e-4, no entropy bonus), discriminators of two hidden
 layers of 32 with input standardisation, Adam 1e-3, 4 updates of 128 expert and 128 learner
 transitions per rollout; BC on 64x64 networks, 40 epochs of batches of 64 at 3e-3; RLHF
-with one reward net of the state (32x32), random pairs, 5 rounds, 30 full-batch epochs a
-round at 3e-3, segments cut from the learner's own episodes, the reward standardised for
-the learner. What the libraries do differently: imitation runs on gymnasium 0.29 and
+with one reward net of the state (32x32), random pairs, 5 rounds, 30 full-batch Adam steps
+a round at 3e-3, segments cut from the learner's own episodes, the reward standardised for
+the learner; after the table, rewardlearn's RLHF overhead: reward training, relabelling and
+query selection as a share of the SB3 learner's wall time in the same fit (target 15%).
+What the libraries do differently: imitation runs on gymnasium 0.29 and
 stable-baselines3 2.2, which have no ``-v5`` MuJoCo tasks, so it gets ``Hopper-v4`` and
 ``HalfCheetah-v4`` (the same MuJoCo models, 11- and 17-dimensional observations; the v5
 demonstrations are used as they are); imitation's AIRL trains its learner on ``f`` alone
@@ -70,7 +72,7 @@ SETTINGS = {
     "demo_batch_size": 128,
     "bc": {"hidden": [64, 64], "lr": 3e-3, "epochs": 40, "batch_size": 64},
     "rlhf": {"n_labels": 1000, "segment_length": 25, "n_rounds": 5, "reward_hidden": [32, 32],
-             "reward_epochs": 30, "reward_lr": 3e-3, "teacher_beta": 1.0},
+             "reward_steps": 30, "reward_lr": 3e-3, "teacher_beta": 1.0},
     "eval_episodes": 10,
 }  # fmt: skip
 PUBLISHED = {"gail": 0.94, "airl": 0.79, "bc": 0.93, "dagger": 0.99}  # imitation, seals
@@ -129,11 +131,13 @@ def rewardlearn_side(method: str, task: str, demos, timesteps: int, seed: int) -
                 ensemble_size=1, query_selection="random", total_timesteps=timesteps,
                 n_rounds=p["n_rounds"], segment_source="training",
                 teacher_beta=p["teacher_beta"], reward_kind="state",
-                reward_hidden=p["reward_hidden"], reward_epochs=p["reward_epochs"],
+                reward_hidden=p["reward_hidden"], reward_steps=p["reward_steps"],
                 reward_lr=p["reward_lr"], normalize_reward=True, n_envs=s["n_envs"],
                 learner_kwargs=s["ppo"], random_state=seed,
             ).fit(task)  # fmt: skip
             steps = fitted.env_steps_
+            t = fitted.timings_
+            overhead = (t["reward_training"] + t["relabelling"] + t["queries"]) / t["policy"]
         else:
             fitted = (GAIL if method == "gail" else AIRL)(**adversarial).fit(task, demos)
             steps = fitted.policy_.num_timesteps
@@ -144,8 +148,11 @@ def rewardlearn_side(method: str, task: str, demos, timesteps: int, seed: int) -
 
     seconds = time.perf_counter() - start
     returns = evaluate(task, act, s["eval_episodes"])
-    return {"return": float(np.mean(returns)), "returns": returns, "env_steps": int(steps),
-            "seconds": seconds}  # fmt: skip
+    result = {"return": float(np.mean(returns)), "returns": returns, "env_steps": int(steps),
+              "seconds": seconds}  # fmt: skip
+    if method == "rlhf":
+        result["overhead"] = overhead
+    return result
 
 
 def imitation_side(python: str, method: str, task: str, demos: Path, timesteps: int, seed: int):
@@ -197,7 +204,7 @@ def main() -> None:
     if not has_imitation:
         print(f"no imitation python at {args.imitation_python}: its side is skipped "
               "(see this script's docstring to make one)")  # fmt: skip
-    lines = []
+    lines, overheads = [], []
     for task in args.tasks:
         folder = args.experts / task
         if not (folder / "demos.json").exists():
@@ -223,6 +230,8 @@ def main() -> None:
             ours = rewardlearn_side(method, task, demos, args.timesteps, args.seed)
             lines.append(row(task, method, "rewardlearn", ours, random, expert))
             print(lines[-1], flush=True)
+            if "overhead" in ours:
+                overheads.append(f"{task}: {ours['overhead']:.1%}")
             if has_imitation:
                 theirs = imitation_side(args.imitation_python, method, task, demo_file,
                                         args.timesteps, args.seed)  # fmt: skip
@@ -231,6 +240,11 @@ def main() -> None:
     print(f"\n{'task':<15} {'meth':<5} {'library':<11} {'norm':>6} {'return':>9} {'steps':>9} "
           f"{'s/1k st':>9} {'fit s':>8} {'published':>9}")  # fmt: skip
     print("\n".join(lines))
+    if overheads:
+        print(
+            "rewardlearn RLHF overhead (reward training + relabelling + query selection, "
+            f"share of the learner's wall time; target <= 15%): {', '.join(overheads)}"
+        )
     names = {"gail": "GAIL", "airl": "AIRL", "bc": "BC", "dagger": "DAgger"}
     published = ", ".join(f"{names[k]} {v:.2f}" for k, v in PUBLISHED.items())
     print(f"target, imitation's published mean normalised return on seals (up to 10M steps): "

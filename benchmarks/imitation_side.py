@@ -181,7 +181,7 @@ def preferences(task: str, settings: dict, timesteps: int, seed: int):
     # full batches of all labels so far, as rewardlearn's
     trainer = pc.BasicRewardTrainer(
         preference_model=model, loss=pc.CrossEntropyRewardLoss(), rng=rng,
-        batch_size=s["n_labels"], epochs=s["reward_epochs"], lr=s["reward_lr"], custom_logger=log,
+        batch_size=s["n_labels"], epochs=s["reward_steps"], lr=s["reward_lr"], custom_logger=log,
     )  # fmt: skip
     comparisons = pc.PreferenceComparisons(
         generator, net, num_iterations=s["n_rounds"],

@@ -77,7 +77,7 @@ def preference_rl():
         total_timesteps=64,
         n_rounds=2,
         n_envs=2,
-        reward_epochs=2,
+        reward_steps=2,
         learner_kwargs={"n_steps": 16, "batch_size": 32, "n_epochs": 1},
         random_state=0,
     )

@@ -16,7 +16,7 @@ SMALL = {
     "segment_length": 10,
     "ensemble_size": 2,
     "total_timesteps": 768,
-    "reward_epochs": 3,
+    "reward_steps": 3,
     "n_envs": 2,
     "learner_kwargs": {"n_steps": 32, "batch_size": 64, "n_epochs": 2},
     "random_state": 0,

@@ -334,7 +334,7 @@ def test_preference_rl_interrupted_mid_batch_resumes_asking_the_person_only_the_
 
     settings = {
         "n_labels": 6, "n_rounds": 2, "label_schedule": "constant", "total_timesteps": 512,
-        "segment_length": 10, "ensemble_size": 2, "n_envs": 2, "reward_epochs": 3,
+        "segment_length": 10, "ensemble_size": 2, "n_envs": 2, "reward_steps": 3,
         "learner_kwargs": {"n_steps": 64, "batch_size": 64, "n_epochs": 1}, "random_state": 0,
         "checkpoint_dir": tmp_path / "checkpoint",
     }  # fmt: skip

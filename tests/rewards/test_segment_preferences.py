@@ -80,6 +80,8 @@ def test_labels_naming_missing_segments_are_refused(cartpole):
         segment_returns(model, "segments")
     with pytest.raises(ValueError, match="epochs"):
         train_reward_model(model, segments, segment_comparisons([[0, 1]], [0]), epochs=0)
+    with pytest.raises(ValueError, match="steps"):
+        train_reward_model(model, segments, segment_comparisons([[0, 1]], [0]), steps=0)
 
 
 def test_a_reward_learned_from_cartpole_comparisons_ranks_held_out_segments(cartpole):
@@ -108,4 +110,13 @@ def test_a_reward_learned_from_cartpole_comparisons_ranks_held_out_segments(cart
     assert all(member[-1] < member[0] for member in losses)
     with torch.no_grad():
         predicted = segment_returns(model, held_out).numpy()
+    assert spearmanr(predicted, held_out.true_returns()).statistic > 0.8
+    # fixed steps on minibatches, each evaluating only the segments it compares, learn too
+    stepped = make_ensemble(
+        cartpole.observation_space, cartpole.action_space, 3, kind="state", hidden=(32, 32)
+    )
+    losses = train_reward_model(stepped, train, labels, steps=150, batch_size=32, rng=0)
+    assert [len(member) for member in losses] == [150, 150, 150]
+    with torch.no_grad():
+        predicted = segment_returns(stepped, held_out).numpy()
     assert spearmanr(predicted, held_out.true_returns()).statistic > 0.8

@@ -15,7 +15,8 @@ from rewardlearn.algorithms._preference_loop import ask_teacher, select_pairs
 from rewardlearn.rewards.ensemble import make_ensemble
 from rewardlearn.rewards.preference import SegmentFeedback, train_reward_model
 from rewardlearn.rewards.relabel import relabel_replay_buffer
-from rewardlearn.rewards.segments import Segments, collect_segments, segments_from_episodes
+from rewardlearn.rewards.rollouts import collect_segments
+from rewardlearn.rewards.segments import Segments, segments_from_episodes
 from rewardlearn.rewards.wrappers import LearnedRewardVecEnv
 from rewardlearn.teachers.returns import ReturnsTeacher
 
@@ -100,12 +101,13 @@ def _new_batch(state: dict, round_index: int, n_asked: int):
                 rng=_seed(rng),
             )
         if fresh is None or len(fresh) < 2:
-            before = state["probe"].steps
+            before = sum(probe.steps for probe in state["probes"])
             fresh = collect_segments(
-                state["probe"], state["policy"], n_segments, settings["segment_length"],
+                state["probes"], state["policy"], n_segments, settings["segment_length"],
                 rng=_seed(rng), render=state["renders"],
             )  # fmt: skip
-            state["env_steps"] += state["probe"].steps - before  # whole episodes, not windows
+            # every step the rollouts took, whole episodes and not only the windows
+            state["env_steps"] += sum(probe.steps for probe in state["probes"]) - before
     with clock("queries"):
         pool = n_asked * settings["candidates_per_query"]
         pairs = select_pairs(
@@ -163,8 +165,8 @@ def _train_reward(state: dict, round_index: int) -> float:
             state["reward"],
             Segments.concatenate(state["segments"]),
             labels,
-            epochs=settings["reward_epochs"],
-            batch_size=max(64, sum(len(label) for label in labels)),
+            steps=settings["reward_steps"],
+            batch_size=settings["reward_batch_size"] or sum(len(label) for label in labels),
             lr=settings["reward_lr"],
             weight_decay=settings["reward_weight_decay"],
             rng=_seed(rng),
@@ -179,10 +181,13 @@ def _train_reward(state: dict, round_index: int) -> float:
 def _setup(env_id: str, teacher, settings: dict, learner_kwargs: dict, rng, checkpoint_dir):
     teacher = _check_teacher(teacher, settings, rng)
     renders = bool(getattr(teacher, "renders", False))
-    probe = _StepCounter(gym.make(env_id, render_mode="rgb_array") if renders else gym.make(env_id))
+    probes = [  # copies of the env the segments are rolled out in, stepped together
+        _StepCounter(gym.make(env_id, render_mode="rgb_array") if renders else gym.make(env_id))
+        for _ in range(settings["n_envs"])
+    ]
     reward = make_ensemble(
-        probe.observation_space,
-        probe.action_space,
+        probes[0].observation_space,
+        probes[0].action_space,
         settings["ensemble_size"],
         seed=_seed(rng),
         kind=settings["reward_kind"],
@@ -198,7 +203,7 @@ def _setup(env_id: str, teacher, settings: dict, learner_kwargs: dict, rng, chec
     policy = settings["learner"]("MlpPolicy", wrapped, seed=_seed(rng), verbose=0, **learner_kwargs)
     state = {
         "settings": settings, "rng": rng, "teacher": teacher, "renders": renders,
-        "probe": probe, "reward": reward, "wrapped": wrapped, "policy": policy,
+        "probes": probes, "reward": reward, "wrapped": wrapped, "policy": policy,
         "segments": [], "labels": [], "history": [], "losses": [], "env_steps": 0, "steps": [],
         "first_round": 0, "checkpoint": None, "clock": _Clock(),
     }  # fmt: skip

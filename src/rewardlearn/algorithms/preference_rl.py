@@ -66,14 +66,21 @@ class PreferenceRL(EstimatorMixin):
         segments_per_round: Segments drawn each round (None: four per label of the
             round, at least 16).
         segment_source: ``"fresh"``: each round rolls the current policy out for its
-            segments (steps counted in ``env_steps_``); ``"training"``: segments are cut
+            segments, in ``n_envs`` envs stepped together (steps counted in
+            ``env_steps_``); ``"training"``: segments are cut
             from the learner's episodes of the previous round, at no extra steps (fresh
             rollouts only in the first round).
         teacher_beta: Rationality of the default teacher.
         comparison_model: ``"bradley_terry"`` or ``"thurstone"``, the learner's likelihood.
         reward_kind: ``"state"``, ``"state_action"`` or ``"transition"``.
         reward_hidden: Hidden widths of each reward network.
-        reward_epochs: Epochs of reward training per round.
+        reward_steps: Gradient steps of each reward network per round.
+        reward_batch_size: Answers per step, drawn afresh each step from all the answers
+            so far (all of them while there are no more); each step evaluates only the
+            segments it compares, so a round's reward training costs the same however
+            many answers there are. None (the default): every step on all the answers,
+            which learned better on CartPole with 150 labels (mean return over seeds 0-9
+            367 against 265 with 64) but costs in proportion to the answers.
         reward_lr: Adam learning rate of the reward networks.
         reward_weight_decay: Adam's L2 penalty on the reward networks (Christiano et al.
             regularise theirs so that they do not fit the noise of near-equal comparisons).
@@ -84,7 +91,7 @@ class PreferenceRL(EstimatorMixin):
             and the learner, reward and random state after every round; ``fit`` on a folder
             that holds a checkpoint continues from it, asking no answered question again
             (a folder of a run with other settings is refused). None: no checkpoints.
-        n_envs: Parallel environments of the learner.
+        n_envs: Parallel environments of the learner, and of the segment rollouts.
         learner_kwargs: Keyword arguments of the SB3 learner (None: its defaults).
         random_state: Seed of everything (segments, queries, teacher, networks, learner).
 
@@ -126,7 +133,8 @@ class PreferenceRL(EstimatorMixin):
         comparison_model: str = "bradley_terry",
         reward_kind: str = "state",
         reward_hidden: Sequence[int] = (32, 32),
-        reward_epochs: int = 30,
+        reward_steps: int = 30,
+        reward_batch_size: int | None = None,
         reward_lr: float = 3e-3,
         reward_weight_decay: float = 0.0,
         normalize_reward: bool = True,
@@ -152,7 +160,8 @@ class PreferenceRL(EstimatorMixin):
         self.comparison_model = comparison_model
         self.reward_kind = reward_kind
         self.reward_hidden = reward_hidden
-        self.reward_epochs = reward_epochs
+        self.reward_steps = reward_steps
+        self.reward_batch_size = reward_batch_size
         self.reward_lr = reward_lr
         self.reward_weight_decay = reward_weight_decay
         self.normalize_reward = normalize_reward
@@ -179,7 +188,12 @@ class PreferenceRL(EstimatorMixin):
             ),
             "teacher_beta": check_positive(self.teacher_beta, "teacher_beta", "rationality"),
             "reward_hidden": check_positive_ints(self.reward_hidden, "reward_hidden"),
-            "reward_epochs": check_positive_int(self.reward_epochs, "reward_epochs"),
+            "reward_steps": check_positive_int(self.reward_steps, "reward_steps"),
+            "reward_batch_size": (
+                None
+                if self.reward_batch_size is None
+                else check_positive_int(self.reward_batch_size, "reward_batch_size")
+            ),
             "reward_lr": check_positive(self.reward_lr, "reward_lr"),
             "reward_weight_decay": check_nonnegative(
                 self.reward_weight_decay, "reward_weight_decay"

@@ -18,10 +18,10 @@ from rewardlearn.rewards.preference import (
     train_reward_model,
 )
 from rewardlearn.rewards.relabel import relabel_replay_buffer
+from rewardlearn.rewards.rollouts import collect_segments
 from rewardlearn.rewards.segments import (
     SCHEMA_VERSION,
     Segments,
-    collect_segments,
     load_segments,
     save_segments,
     segments_from_episodes,

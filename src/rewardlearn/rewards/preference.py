@@ -174,39 +174,62 @@ def preference_log_likelihood(model: RewardModel, segments: Segments, labels) ->
 
 
 class _FlatSegments:
-    """The segments' arrays as flat tensors, built once for many gradient steps."""
+    """The segments' arrays as tensors, built once for many gradient steps."""
 
     def __init__(self, segments: Segments) -> None:
-        n, T = len(segments), segments.length
-        self.shape = (n, T)
         self.arrays = [
-            torch.as_tensor(np.ascontiguousarray(value.reshape(n * T, *value.shape[2:])))
+            torch.as_tensor(np.ascontiguousarray(value))
             for value in (segments.obs, segments.acts, segments.next_obs, segments.dones)
         ]
         self.valid = torch.as_tensor(segments.valid)
 
-    def returns(self, model: RewardModel) -> torch.Tensor:
-        rewards = model(*self.arrays).reshape(self.shape)
-        return (rewards * self.valid.to(rewards.dtype)).sum(dim=1)
+    def returns(self, model: RewardModel, rows=None) -> torch.Tensor:
+        """Summed rewards of every segment, or of the segments ``rows`` in that order."""
+        arrays, valid = self.arrays, self.valid
+        if rows is not None:
+            index = torch.as_tensor(rows)
+            arrays, valid = [a[index] for a in arrays], valid[index]
+        n, T = valid.shape
+        rewards = model(*(a.reshape(n * T, *a.shape[2:]) for a in arrays)).reshape(n, T)
+        return (rewards * valid.to(rewards.dtype)).sum(dim=1)
 
 
-def _fit_member(member, flat, labels, rows, *, epochs, batch_size, lr, weight_decay, rng):
+def _step(member, optimiser, flat, batch, *, whole: bool) -> float:
+    """One Adam step on the answers ``batch``; evaluates only their segments unless whole.
+
+    Steps of one shape reuse the kernels torch prepared for it; a first step of a new shape
+    costs several times more.
+    """
+    if whole:
+        compared = flat.returns(member)[torch.as_tensor(batch.indices)]
+    else:  # a segment in two answers is evaluated twice: every step has the same shapes
+        compared = flat.returns(member, batch.indices.ravel()).reshape(batch.indices.shape)
+    loss = -batch.feedback.torch_log_likelihood(compared) / len(batch)
+    optimiser.zero_grad()
+    loss.backward()
+    optimiser.step()
+    return float(loss.detach())
+
+
+def _fit_member(member, flat, labels, rows, *, epochs, steps, batch_size, lr, weight_decay, rng):
     optimiser = torch.optim.Adam(member.parameters(), lr=lr, weight_decay=weight_decay)
     member.train()
     full = batch_size >= len(rows) and np.array_equal(np.sort(rows), np.arange(len(labels)))
     losses = []
+    whole = batch_size >= len(rows)  # every step sees all the member's answers
+    if steps is not None:  # each step on a fresh draw of batch_size of the member's answers
+        for _ in range(steps):
+            chosen = rng.permutation(rows) if whole else rng.choice(rows, batch_size, False)
+            batch = labels if full else labels.subset(chosen)
+            losses.append(_step(member, optimiser, flat, batch, whole=whole))
+        member.eval()
+        return losses
     for _ in range(epochs):
         order = rng.permutation(rows)
         total = 0.0
         for start in range(0, len(order), batch_size):
             batch = labels if full else labels.subset(order[start : start + batch_size])
-            returns = flat.returns(member)
-            compared = returns[torch.as_tensor(batch.indices)]
-            loss = -batch.feedback.torch_log_likelihood(compared) / len(batch)
-            optimiser.zero_grad()
-            loss.backward()
-            optimiser.step()
-            total += float(loss.detach()) * len(batch)
+            total += _step(member, optimiser, flat, batch, whole=whole) * len(batch)
         losses.append(total / len(order))
     member.eval()
     return losses
@@ -218,6 +241,7 @@ def train_reward_model(
     labels,
     *,
     epochs: int = 20,
+    steps: int | None = None,
     batch_size: int = 64,
     lr: float = 1e-3,
     weight_decay: float = 0.0,
@@ -231,20 +255,24 @@ def train_reward_model(
             bootstrap resample of the answers when ``bootstrap``.
         segments: The segments the labels refer to.
         labels: A :class:`SegmentFeedback` (or a list of them, of one feedback type).
-        epochs: Passes over the answers.
+        epochs: Passes over the answers, in minibatches of ``batch_size``.
+        steps: Gradient steps instead of passes (None: ``epochs`` passes): each step on
+            ``batch_size`` answers drawn afresh, without replacement, from the member's
+            answers (all of them when they are no more), so that the work of a step does
+            not grow with the answers.
         batch_size: Answers per gradient step.
         lr: Adam learning rate.
         weight_decay: Adam's L2 penalty.
         bootstrap: Resample the answers for each ensemble member.
         rng: Seed or generator of the resampling and minibatch order.
 
-    Every step evaluates the model on all the segments (the labelled ones are few hundred
-    in practice) and takes the likelihood of a minibatch of answers; with ``batch_size``
-    at least the number of answers and no resampling, each epoch is one full-batch step.
+    A step evaluates the model on the segments its answers compare; with ``batch_size`` at
+    least the number of answers and no resampling, each epoch (or step) is one full-batch
+    step over all the segments.
 
     Returns:
-        Per member, the mean loss (negative log-likelihood per answer) of each epoch. The
-        model is left in eval mode.
+        Per member, the mean loss (negative log-likelihood per answer) of each epoch, or of
+        each step with ``steps``. The model is left in eval mode.
     """
     if not isinstance(model, RewardModel):
         raise TypeError(f"model: expected a reward model, got {type(model).__name__}")
@@ -253,6 +281,8 @@ def train_reward_model(
     if len(labels) == 0:
         raise ValueError("labels: expected at least one answer")
     epochs = check_positive_int(epochs, "epochs")
+    if steps is not None:
+        steps = check_positive_int(steps, "steps")
     batch_size = check_positive_int(batch_size, "batch_size")
     for name, value in (("lr", lr), ("weight_decay", weight_decay)):
         if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
@@ -273,6 +303,7 @@ def train_reward_model(
                 labels,
                 rows,
                 epochs=epochs,
+                steps=steps,
                 batch_size=batch_size,
                 lr=float(lr),
                 weight_decay=float(weight_decay),

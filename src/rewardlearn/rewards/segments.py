@@ -22,12 +22,11 @@ from pathlib import Path
 
 import numpy as np
 
-from rewardlearn._validation import as_rng, check_bool, check_positive_int
+from rewardlearn._validation import as_rng, check_positive_int
 
 __all__ = [
     "SCHEMA_VERSION",
     "Segments",
-    "collect_segments",
     "load_segments",
     "save_segments",
     "segments_from_episodes",
@@ -146,33 +145,6 @@ class Segments:
         )
 
 
-def _act(policy, obs):
-    if hasattr(policy, "predict"):
-        action = policy.predict(obs, deterministic=False)
-        return action[0] if isinstance(action, tuple) else action
-    return policy(obs)
-
-
-def _frame(env, width: int) -> np.ndarray:
-    """``env.render()`` subsampled by a whole stride to at most ``width`` pixels across."""
-    image = np.asarray(env.render(), dtype=np.uint8)
-    stride = -(-image.shape[1] // width)
-    return np.ascontiguousarray(image[::stride, ::stride, :3])
-
-
-def _episode(env, policy, seed, frame_width: int | None = None) -> tuple[list, bool]:
-    obs, _ = env.reset(seed=seed)
-    steps = []
-    while True:
-        frame = None if frame_width is None else _frame(env, frame_width)
-        action = _act(policy, obs)
-        next_obs, reward, terminated, truncated, _ = env.step(action)
-        steps.append((obs, np.asarray(action), next_obs, bool(terminated), float(reward), frame))
-        obs = next_obs
-        if terminated or truncated:
-            return steps, bool(terminated)
-
-
 def _window(steps, start: int, length: int):
     """One segment's arrays from ``steps[start:start+length]``, padded by absorbing steps."""
     piece = steps[start : start + length]
@@ -204,76 +176,6 @@ def _stack(windows: list) -> Segments:
     rendered = frames[0][0] is not None
     return Segments(
         obs, acts, next_obs, dones, rewards, valid, np.asarray(frames) if rendered else None
-    )
-
-
-def collect_segments(
-    env,
-    policy,
-    n_segments: int,
-    length: int,
-    *,
-    rng=None,
-    max_episodes: int = 10_000,
-    render: bool = False,
-    frame_width: int = 160,
-) -> Segments:
-    """Roll ``policy`` out in ``env`` and cut the episodes into segments of ``length`` steps.
-
-    Each episode is cut into consecutive windows from a random offset; a window that runs
-    past a termination is padded with absorbing steps (``valid`` False, true reward 0), one
-    that runs past a time-limit truncation is dropped unless the episode is shorter than
-    ``length``.
-
-    Args:
-        env: A gymnasium env (SB3 VecEnvs are not supported: pass one of their envs, or
-            record a VecEnv's episodes with
-            :class:`~rewardlearn.rewards.wrappers.LearnedRewardVecEnv` and cut them with
-            :func:`segments_from_episodes`).
-        policy: An SB3 model or policy (anything with ``predict(obs)``) or a callable
-            ``obs -> action``.
-        n_segments: Number of segments n.
-        length: Steps per segment T.
-        rng: Seed or generator of the episode seeds and the offsets.
-        max_episodes: Give up (ValueError) after this many episodes.
-        render: Also record ``env.render()`` before each step as the segments' ``frames``
-            (the env must be made with ``render_mode="rgb_array"``).
-        frame_width: Most pixels across a recorded frame: the render is subsampled by the
-            smallest whole stride that fits (a 600-pixel CartPole frame by 4, to 150).
-
-    Returns:
-        :class:`Segments` with true rewards (and frames if ``render``).
-    """
-    import gymnasium as gym
-
-    if not isinstance(env, gym.Env):
-        raise TypeError(f"env: expected a gymnasium Env, got {type(env).__name__}")
-    if not (hasattr(policy, "predict") or callable(policy)):
-        raise TypeError(
-            f"policy: expected an object with predict(obs) or a callable, got {policy!r}"
-        )
-    n_segments = check_positive_int(n_segments, "n_segments")
-    length = check_positive_int(length, "length")
-    max_episodes = check_positive_int(max_episodes, "max_episodes")
-    render = check_bool(render, "render")
-    frame_width = check_positive_int(frame_width, "frame_width")
-    if render and env.render_mode != "rgb_array":
-        raise ValueError(
-            f"env: render=True needs an env made with render_mode='rgb_array', got "
-            f"render_mode={env.render_mode!r}"
-        )
-    generator = as_rng(rng)
-    windows: list = []
-    for _ in range(max_episodes):
-        steps, terminated = _episode(
-            env, policy, int(generator.integers(2**31 - 1)), frame_width if render else None
-        )
-        for window in _windows(steps, terminated, length, generator):
-            windows.append(window)
-            if len(windows) == n_segments:
-                return _stack(windows)
-    raise ValueError(
-        f"max_episodes: {max_episodes} episodes gave {len(windows)} of {n_segments} segments"
     )
 
 
