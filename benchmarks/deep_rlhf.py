@@ -15,6 +15,7 @@ Overhead, two ways (target <= 15%):
   segment rollouts, the simulated teacher and setup, so it bounds the first from above.
 
 Run: python benchmarks/deep_rlhf.py [--labels 250 500 1000] [--seeds 3] [--timesteps 20000]
+     [--reward-batch-size 64]
 """
 
 from __future__ import annotations
@@ -53,12 +54,15 @@ def main() -> None:
     parser.add_argument("--timesteps", type=int, default=20_000)
     parser.add_argument("--segment-length", type=int, default=50)
     parser.add_argument("--weight-decay", type=float, default=1e-2)
+    parser.add_argument("--reward-batch-size", type=int, default=None,
+                        help="labels per reward-training step (default: all of them)")  # fmt: skip
     arguments = parser.parse_args()
     torch.set_num_threads(1)  # small networks: one thread is fastest on a shared machine
     overheads, inside = [], []
     print(
         f"CartPole-v1, {arguments.timesteps} policy steps, {arguments.seeds} seed(s), "
-        f"{arguments.segment_length}-step segments, weight decay {arguments.weight_decay}"
+        f"{arguments.segment_length}-step segments, weight decay {arguments.weight_decay}, "
+        f"reward batch {arguments.reward_batch_size or 'all labels'}"
     )
     print(f"{'labels':>7} " + " ".join(f"{name:>20}" for name in SELECTIONS))
     for labels in arguments.labels:
@@ -71,7 +75,8 @@ def main() -> None:
                     n_labels=labels, n_rounds=5, total_timesteps=arguments.timesteps,
                     n_envs=8, query_selection=selection, learner_kwargs=PPO_SETTINGS,
                     segment_length=arguments.segment_length,
-                    reward_weight_decay=arguments.weight_decay, random_state=seed,
+                    reward_weight_decay=arguments.weight_decay,
+                    reward_batch_size=arguments.reward_batch_size, random_state=seed,
                 ).fit("CartPole-v1")  # fmt: skip
                 seconds = time.perf_counter() - start
                 returns.append(true_return(learned.policy_))
