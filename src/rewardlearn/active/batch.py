@@ -26,6 +26,7 @@ from rewardlearn.feedback.choices import Choice
 __all__ = ["BATCH_METHODS", "select_batch"]
 
 BATCH_METHODS = ("greedy", "medoids", "boundary_medoids", "successive_elimination", "dpp")
+"""The ways :func:`select_batch` can pick a batch of queries, by the names it accepts."""
 
 
 def cdist(a: np.ndarray, b: np.ndarray) -> np.ndarray:

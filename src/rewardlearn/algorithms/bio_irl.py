@@ -279,16 +279,18 @@ class BIOIRL(BayesianIRL):
             angle), >= 0; 0 is BIRL's likelihood.
         jump: Probability in [0, 1) that a proposal is drawn afresh from the prior.
         bec_tol: Tolerance of the constraints (zero rows, duplicates, LP minima).
-        beta, n_samples, burn_in, thin, n_chains, proposal, step_size, target_acceptance,
-            bound, tol, warm_start, random_state: As in
-            :class:`~rewardlearn.algorithms.BayesianIRL` (linear rewards only); ``beta``
-            defaults to SCOT's learner's 1000, for a near-optimal teacher.
+        beta: As in :class:`~rewardlearn.algorithms.BayesianIRL`, by default SCOT's
+            learner's 1000, for a near-optimal teacher.
+        n_samples, burn_in, thin, n_chains, proposal, step_size: As in
+            :class:`~rewardlearn.algorithms.BayesianIRL`.
+        target_acceptance, bound, tol, warm_start, random_state: As in
+            :class:`~rewardlearn.algorithms.BayesianIRL` (linear rewards only).
 
     Attributes:
-        samples_, chains_, log_posterior_, mean_weights_, map_weights_, weights_, reward_,
-            policy_, acceptance_rate_, feedback_: As BIRL's: ``samples_ (n_samples, d)``,
-            ``weights_ (d,)`` the posterior mean, ``map_weights_ (d,)`` the sample of
-            highest density, ``policy_ (S, A)`` greedy in the mean's reward.
+        samples_, chains_, log_posterior_, mean_weights_, map_weights_: As BIRL's:
+            ``samples_ (n_samples, d)``, ``map_weights_ (d,)`` the sample of highest density.
+        weights_, reward_, policy_, acceptance_rate_, feedback_: As BIRL's: ``weights_
+            (d,)`` the posterior mean, ``policy_ (S, A)`` greedy in the mean's reward.
         info_gap_: infoGap of the MAP sample's greedy policy (radians).
         n_policies_: Distinct greedy policies whose constraints were computed.
     """

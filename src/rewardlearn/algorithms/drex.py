@@ -90,11 +90,11 @@ class DREX(EstimatorMixin):
         bc_hidden: Hidden widths of the BC policy.
         bc_epochs: BC training epochs.
         bc_lr: BC Adam learning rate.
-        n_pairs, snippet_length, label_noise, pad_terminated, ensemble_size, reward_kind,
-            reward_hidden, reward_epochs, reward_batch_size, reward_lr, reward_weight_decay,
-            learner, total_timesteps, normalize_reward, absorbing_reward, n_envs,
-            learner_kwargs: As
-            :class:`~rewardlearn.algorithms.trex.TREX`.
+        n_pairs, snippet_length, label_noise, pad_terminated, ensemble_size: As T-REX's.
+        reward_kind, reward_hidden, reward_epochs, reward_batch_size, reward_lr: As T-REX's.
+        reward_weight_decay, learner, total_timesteps, normalize_reward: As T-REX's.
+        absorbing_reward, n_envs, learner_kwargs: As
+            :class:`~rewardlearn.algorithms.trex.TREX`'s.
         random_state: Seed of BC, the rollouts, the snippets, the networks and the learner.
 
     Attributes:
@@ -105,8 +105,8 @@ class DREX(EstimatorMixin):
         noise_returns_: ``(n_levels,)`` mean true return of the rollouts at each level
             (the noise-performance curve; NaN where rewards are unknown).
         ranks_: The automatic ranks: ``-epsilon`` per rollout, then 1 per demonstration.
-        reward_, policy_, snippets_, labels_, reward_losses_, train_accuracy_,
-        absorbing_rule_, reward_shift_: As
+        reward_, policy_, snippets_, labels_: As :class:`~rewardlearn.algorithms.trex.TREX`.
+        reward_losses_, train_accuracy_, absorbing_rule_, reward_shift_: As
             :class:`~rewardlearn.algorithms.trex.TREX`.
     """
 

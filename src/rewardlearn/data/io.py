@@ -17,6 +17,7 @@ __all__ = ["SCHEMA_VERSION", "atomic_write_text", "load_trajectories", "save_tra
 
 FORMAT_NAME = "rewardlearn.trajectories"
 SCHEMA_VERSION = 1
+"""Version of the demonstration file format, written in every file."""
 
 
 def atomic_write_text(path: str | os.PathLike, text: str) -> None:

@@ -30,6 +30,7 @@ __all__ = [
 
 FORMAT_NAME = "rewardlearn.feedback"
 FEEDBACK_SCHEMA_VERSION = 1
+"""Version of the JSON-lines feedback dataset format, written in every file's header."""
 
 
 def feedback_to_text(feedback: Sequence[Feedback], *, metadata=None) -> str:

@@ -208,10 +208,11 @@ class SegmentTeacher:
         """What the page shows: the batch's progress and its next pair, or that none waits.
 
         Returns:
-            ``{"waiting": bool, "key": str | None, "answered": k, "total": m, "ties": bool,
-            "fps": float, "query": None | {"id": k, "key", "kind": "segment_comparison",
-            "ties", "options": [left, right], "texts": [left, right]}}``, where each option
-            is ``{"frames": [PNG data URL, ...], "steps": valid steps, "ended": bool}``.
+            A dict: ``waiting`` (bool), ``key`` (str or None), ``answered`` and ``total``
+            (counts), ``ties`` (bool), ``fps`` (float) and ``query``: None, or
+            ``{"id", "key", "kind": "segment_comparison", "ties", "options", "texts"}``
+            with the left and right options, each ``{"frames": [PNG data URL, ...],
+            "steps": valid steps, "ended": bool}``.
         """
         with self._changed:
             batch = self._batch

@@ -41,6 +41,7 @@ __all__ = [
 ]
 
 ATTRIBUTES = ("length", "reading_level", "politeness", "jargon")
+"""The text attributes the hidden reward of the text task weighs, in order."""
 TRUE_WEIGHTS = np.array([0.3, -0.5, 1.0, -1.0])
 """Hidden weights of the standardised attributes, in the order of :data:`ATTRIBUTES`."""
 

@@ -33,6 +33,7 @@ __all__ = [
 ]
 
 SCHEMA_VERSION = 1
+"""Version of the segments' Parquet layout, kept in each file's metadata."""
 _ARRAYS = ("obs", "acts", "next_obs", "dones", "valid", "true_rewards")
 
 
