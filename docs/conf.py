@@ -69,7 +69,6 @@ sphinx_gallery_conf = {
 
 html_theme = "furo"
 html_title = f"rewardlearn {release}"
-html_static_path = ["_static"]
 nitpicky = False
 suppress_warnings = ["config.cache"]
 
