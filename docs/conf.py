@@ -68,6 +68,10 @@ sphinx_gallery_conf = {
 }
 
 html_theme = "furo"
+html_static_path = ["_static"]
+# MathJax 3.2.2 (Apache-2.0, from its npm package, one self-contained file) is shipped with the
+# site, so that the maths renders with no network when the pages are read offline
+mathjax_path = "mathjax/tex-svg-full.js"
 html_title = f"rewardlearn {release}"
 nitpicky = False
 suppress_warnings = ["config.cache"]

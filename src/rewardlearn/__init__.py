@@ -2,10 +2,11 @@
 
 The subpackages are importable as attributes: ``envs``, ``planning``, ``data``, ``metrics``,
 ``algorithms``, ``feedback``, ``inference``, ``teachers``, ``active``, ``humans``, ``teaching``,
-``web`` (the browser front end), ``rewards`` (neural reward models, needing torch) and
-``language`` (sentence encoders and reward models over text), the last three imported on
-first use. Importing rewardlearn loads numpy
-and scipy only; plotting, the command line, the web app, gymnasium and torch load when first used.
+``web`` (the browser front end), ``rewards`` (neural reward models, needing torch),
+``language`` (sentence encoders and reward models over text), ``plotting`` (matplotlib) and
+``sweep`` (grids of experiments), the last five imported on first use. Importing
+rewardlearn loads numpy and scipy only; plotting, the command line, the web app, gymnasium
+and torch load when first used.
 """
 
 from rewardlearn import (
@@ -27,7 +28,7 @@ __version__ = "0.1.0"
 
 
 def __getattr__(name: str):
-    if name in ("web", "rewards", "language"):  # optional extras: import on first use
+    if name in ("web", "rewards", "language", "plotting", "sweep"):  # extras: on first use
         import importlib
 
         return importlib.import_module(f"rewardlearn.{name}")

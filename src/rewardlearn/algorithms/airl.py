@@ -21,8 +21,10 @@ expert, so in a task that ends an episode on failure (CartPole) ending early pay
 learner is close to the expert; the paper's tasks have fixed horizons. ``policy_reward=
 "softplus"`` gives the learner ``-log(1 - D)`` instead (the Jensen-Shannon rather than the
 reverse-KL match of Ghasemipour et al. 2019), with the same discriminator and reward
-``g``. Treating the end of an episode as an absorbing state with a learned reward (Kostrikov
-et al. 2019, sec. 4.2) is not implemented here.
+``g``. The end of an episode is treated as an absorbing state with a learned reward, after
+Kostrikov et al. (2019, sec. 4.2): with ``terminal_reward`` (the default) a learned constant
+is added to ``g`` on transitions that end an episode, so ``g`` can say whether ending is
+worse than going on.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Confidence-aware imitation learning, CAIL (Zhang, Cao, Sugiyama & Sadigh, NeurIPS 2021).
+"""Confidence-aware imitation learning, CAIL (Zhang, Cao, Sadigh & Sui, NeurIPS 2021).
 
 Demonstrations of varying optimality, each with a confidence ``beta_i`` in ``[0, 1]``
 learned together with the reward and the policy ("Confidence-aware imitation learning from

@@ -11,7 +11,12 @@ The simulated teachers of :mod:`rewardlearn.teachers` answer through the same in
 are re-exported here.
 """
 
-from rewardlearn.humans.interactive import DEFAULT_SETTINGS, InvalidAnswerError, SessionManager
+from rewardlearn.humans.interactive import (
+    DEFAULT_SETTINGS,
+    InvalidAnswerError,
+    NothingToUndoError,
+    SessionManager,
+)
 from rewardlearn.humans.segment_teacher import SegmentTeacher, TeacherClosedError
 from rewardlearn.humans.store import (
     AlreadyAnsweredError,
@@ -31,6 +36,7 @@ __all__ = [
     "BPrefTeacher",
     "BoltzmannTeacher",
     "InvalidAnswerError",
+    "NothingToUndoError",
     "OutOfOrderAnswerError",
     "PerfectTeacher",
     "PostgresSessionStore",

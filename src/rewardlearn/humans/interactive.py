@@ -18,7 +18,9 @@ durably, updates a :class:`rewardlearn.inference.ParticleBelief` and picks the n
 Any query may be skipped, and the last answer undone while the query after it is pending
 (:meth:`SessionManager.undo`): the undo is stored as that query's answer (``{"undo": true}``),
 the belief returns to what it was before the undone answer, and the undone query is asked
-again. Nothing is deleted, so an export shows every answer and every undo.
+again. Nothing is deleted: the participant's feedback export leaves skips, undone answers
+and the undos out, and the experimenter's download keeps every stored answer, the undone
+ones and the undos marked.
 
 The belief is a pure function of the session's settings and its stored answers (every
 random draw is seeded by the session seed and the query id), so after a restart replaying
