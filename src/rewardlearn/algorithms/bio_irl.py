@@ -281,8 +281,7 @@ class BIOIRL(BayesianIRL):
         bec_tol: Tolerance of the constraints (zero rows, duplicates, LP minima).
         beta: As in :class:`~rewardlearn.algorithms.BayesianIRL`, by default SCOT's
             learner's 1000, for a near-optimal teacher.
-        n_samples, burn_in, thin, n_chains, proposal, step_size: As in
-            :class:`~rewardlearn.algorithms.BayesianIRL`.
+        n_samples, burn_in, thin, n_chains, proposal, step_size: As in BayesianIRL.
         target_acceptance, bound, tol, warm_start, random_state: As in
             :class:`~rewardlearn.algorithms.BayesianIRL` (linear rewards only).
 
