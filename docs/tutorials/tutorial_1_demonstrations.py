@@ -3,8 +3,8 @@
 
 A robot that learns a reward from demonstrations has to decide when to stop asking for
 more. Adding demonstrations until the learned policy "looks right" needs the true reward
-to judge it, which the robot never has. Demonstration sufficiency (Trinh, Chen & Brown,
-HRI 2024) answers the question with the robot's own uncertainty: Bayesian IRL gives a
+to judge it, which the robot never has. Demonstration sufficiency (Trinh, Chen &
+Brown) answers the question with the robot's own uncertainty: Bayesian IRL gives a
 posterior over rewards, and the robot asks how much it could lose, in the worst 5% of that
 posterior, by acting on its best guess. When that value-at-risk falls below a tolerance
 the demonstrations are enough.
@@ -158,7 +158,7 @@ plt.show()
 
 # %%
 # The bound is conservative by design: it must hold for the worst 5% of the rewards that
-# are still plausible, so it lies above the true loss. When this tutorial was written the
+# are still plausible, so it lies above the true loss. In this run the
 # bound fell from 0.41 with one demonstration to 0.10 with two and below 0.01 from three
 # on, so the robot stopped at three, while the true nEVD of the MAP policy was below
 # 0.004 at every count: the first demonstration already pointed at the right reward, but

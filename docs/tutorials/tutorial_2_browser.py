@@ -164,9 +164,9 @@ print(f"expected alignment: {alignment:.3f}")
 #
 # The page shows these numbers after every answer; here they are plotted over the
 # session. Each panel is one weight: the posterior mean and its 95% credible interval
-# after 0, 1, ..., 20 answers, with the person's true weight dashed. When this tutorial
-# was written, the heading weight was pinned down after about ten answers while the
-# collision weight kept the widest interval, and the expected alignment
+# after 0, 1, ..., 20 answers, with the person's true weight dashed. In this run the
+# heading weight was pinned down after about ten answers while the collision weight kept
+# the widest interval, and the expected alignment
 # :math:`\mathbb{E}[w^\top w^* / \lVert w \rVert]` of the particles with the true
 # weights reached 0.98 after 20 answers.
 

@@ -171,9 +171,9 @@ plt.show()
 # rise as PPO's do (in this run, faster): balancing longer is what the comparisons
 # reward. Training episodes are
 # played with a stochastic policy, so the deterministic final policy can do better than
-# the last round suggests. When this tutorial was written, seed 0 ended at 500 for both
-# learners, while seeds 1 and 3 of the same settings ended at 172 and 140; the test suite
-# records that with fresh segments 8 of seeds 0-19 reach 450 or more. The spread
+# the last round suggests. In this run (seed 0) both final policies reach 500. Other
+# seeds do much worse: the test suite records that with fresh segments and otherwise the
+# same settings only 8 of seeds 0-19 reach 450 or more, the others 146 to 442. The spread
 # between seeds is larger than the differences the benchmark measures between label
 # budgets and query selections: once the policy balances, most segments are equally
 # good, and the teacher's answers about them are coin flips.

@@ -244,7 +244,7 @@ plt.show()
 # :math:`\mathrm{BEC}(\pi^*)`, so its policy is the teacher's; random demonstrations of
 # the same size usually leave a constraint uncovered and the learner free to pick a
 # reward that acts wrongly somewhere, and even twice as many do not always cover the
-# class. When this tutorial was written, BIRL made no wrong action from SCOT's 16 pairs,
+# class. In this run BIRL made no wrong action from SCOT's 16 pairs,
 # 14.3% on average from five random demonstrations (11.7 pairs) and 9.2% from ten (25
 # pairs). On the benchmark's 9x9 worlds with 8 features (``python
 # benchmarks/teaching.py``, 10 worlds, the full BIRL learner), SCOT's whole rollouts take

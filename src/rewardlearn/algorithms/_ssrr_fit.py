@@ -1,6 +1,6 @@
 """The numerical steps of SSRR: the noise-performance curve and the regression onto it.
 
-Chen, Paleja & Gombolay (CoRL 2021), "Learning from suboptimal demonstration via
+Chen, Paleja & Gombolay (CoRL 2020), "Learning from suboptimal demonstration via
 self-supervised reward regression", sec. 4.2: the returns of noise-injected rollouts under
 an initial (AIRL) reward, against the noise epsilon, are fitted by a sigmoid (their eq. 4)
 
@@ -42,7 +42,7 @@ def noise_curve(noise, c: float, k: float, x0: float, y0: float) -> np.ndarray:
 
 
 def fit_noise_curve(noise, returns, *, maxfev: int = 20_000) -> np.ndarray:
-    """Least-squares fit of :func:`noise_curve` to ``(noise, returns)`` (Chen et al. 2021, eq. 4).
+    """Least-squares fit of :func:`noise_curve` to ``(noise, returns)`` (Chen et al. 2020, eq. 4).
 
     The curve is written with ``k >= 0`` (a decreasing curve has ``c < 0``), which makes its
     parameters identifiable: ``(c, k, x0, y0)`` and ``(-c, -k, x0, y0 + c)`` are the same
@@ -111,7 +111,7 @@ def fit_noise_curve(noise, returns, *, maxfev: int = 20_000) -> np.ndarray:
 
 
 def regression_snippets(rollouts, targets, n_snippets: int, length: int, rng):
-    """Snippets of the rollouts with the regression target of each (Chen et al. 2021, eq. 5).
+    """Snippets of the rollouts with the regression target of each (Chen et al. 2020, eq. 5).
 
     A snippet of ``length`` steps starts uniformly in ``[0, T - length]`` of a rollout of
     ``T`` steps, or in ``[0, T - 1]`` when the rollout terminated: past a termination it is

@@ -1,4 +1,4 @@
-"""Self-supervised reward regression, SSRR (Chen, Paleja & Gombolay, CoRL 2021).
+"""Self-supervised reward regression, SSRR (Chen, Paleja & Gombolay, CoRL 2020).
 
 "Learning from suboptimal demonstration via self-supervised reward regression": D-REX
 ranks noise-injected rollouts by their noise alone; SSRR also asks how much worse each
