@@ -8,11 +8,8 @@ chain over rewards moves a little, it stops after one solve and one greedy check
 
 from __future__ import annotations
 
-from collections import OrderedDict
-
 import numpy as np
 import scipy.sparse as sp
-from scipy.linalg import lu_factor, lu_solve
 from scipy.sparse.linalg import splu
 
 from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
@@ -27,11 +24,6 @@ optimal to within ``IMPROVEMENT_TOL * (1 + max |Q|) / (1 - gamma)``."""
 DENSE_STATES = 128
 """Up to this many states a policy is evaluated by a dense solve (``S * S`` floats, 128 KiB
 at most), which beats the sparse factorisation's fixed cost on small MDPs."""
-
-CACHED_FACTORS = 64
-"""Dense LU factors kept, the most recently used, by policy: a chain over rewards returns
-to the same few policies (on an 8x8 grid about three evaluations in four are of a policy
-seen before), and a kept factorisation turns the evaluation into two triangular solves."""
 
 
 class PolicyIteration:
@@ -52,7 +44,6 @@ class PolicyIteration:
         B.sum_duplicates()
         self.backup = B
         self.max_rounds = int(max_rounds)
-        self._factors: OrderedDict[bytes, tuple] = OrderedDict()
 
     def solve(self, R: np.ndarray, policies: np.ndarray | None = None, V0=None, sweeps: int = 0):
         """Optimal values of a batch of rewards.
@@ -116,16 +107,28 @@ class PolicyIteration:
         diagonally dominant by columns, so elimination without pivoting is stable).
         """
         S, k, B = self.S, len(policies), self.backup
+        rows = (policies * S + np.arange(S)).ravel()  # backup rows, block after block
+        starts = B.indptr[rows]
+        lengths = B.indptr[rows + 1] - starts
         state_reward = R.shape[0] == 1
         Rpi = R[0].T if state_reward else R[policies, np.arange(S), np.arange(k)[:, None]]
         if S > DENSE_STATES and k > 1:  # one factorisation per policy keeps the fill small
             return np.stack([self._evaluate(R[..., j : j + 1], policies[j : j + 1])[:, 0]
                              for j in range(k)], axis=1)  # fmt: skip
         if S <= DENSE_STATES:
-            return self._evaluate_dense(policies, Rpi)
-        rows = (policies * S + np.arange(S)).ravel()  # backup rows, block after block
-        starts = B.indptr[rows]
-        lengths = B.indptr[rows + 1] - starts
+            ends = np.cumsum(lengths)
+            offsets = np.repeat(starts - ends + lengths, lengths) + np.arange(ends[-1])
+            which = np.repeat(np.arange(len(rows)), lengths)
+            cols, vals = B.indices[offsets], B.data[offsets] * -self.gamma
+            V = np.empty((S, k))
+            system = np.empty((S, S))
+            for j in range(k):
+                part = slice(np.searchsorted(which, j * S), np.searchsorted(which, (j + 1) * S))
+                system[:] = 0.0
+                system.flat[:: S + 1] = 1.0
+                system[which[part] - j * S, cols[part]] += vals[part]
+                V[:, j] = np.linalg.solve(system, Rpi[j])
+            return V
         indptr = np.zeros(len(rows) + 1, dtype=np.int64)
         np.cumsum(lengths + 1, out=indptr[1:])
         first = indptr[:-1]
@@ -143,32 +146,3 @@ class PolicyIteration:
         lu = splu(system, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
                   options={"SymmetricMode": True})  # fmt: skip
         return lu.solve(Rpi.ravel(), trans="T").reshape(k, S).T
-
-    def _evaluate_dense(self, policies: np.ndarray, Rpi: np.ndarray) -> np.ndarray:
-        """``V`` ``(S, k)`` by dense LU solves, factorising only policies not seen lately."""
-        S, B = self.S, self.backup
-        keys = [policy.tobytes() for policy in policies]
-        factors = {key: self._factors[key] for key in keys if key in self._factors}
-        missing = [j for j, key in enumerate(keys) if key not in factors]
-        if missing:
-            rows = (policies[missing] * S + np.arange(S)).ravel()
-            starts = B.indptr[rows]
-            lengths = B.indptr[rows + 1] - starts
-            ends = np.cumsum(lengths)
-            offsets = np.repeat(starts - ends + lengths, lengths) + np.arange(ends[-1])
-            which = np.repeat(np.arange(len(rows)), lengths)
-            cols, vals = B.indices[offsets], B.data[offsets] * -self.gamma
-            for i, j in enumerate(missing):
-                part = slice(np.searchsorted(which, i * S), np.searchsorted(which, (i + 1) * S))
-                system = np.eye(S)
-                system[which[part] - i * S, cols[part]] += vals[part]
-                factors[keys[j]] = lu_factor(system, overwrite_a=True, check_finite=False)
-        for key in keys:  # most recently used last; the oldest are dropped
-            self._factors[key] = factors[key]
-            self._factors.move_to_end(key)
-        while len(self._factors) > CACHED_FACTORS:
-            self._factors.popitem(last=False)
-        V = np.empty((S, len(policies)))
-        for j, key in enumerate(keys):
-            V[:, j] = lu_solve(factors[key], Rpi[j], check_finite=False)
-        return V
