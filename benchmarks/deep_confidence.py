@@ -57,13 +57,13 @@ import numpy as np
 import torch
 
 import rewardlearn as rl
+from rewardlearn.algorithms import CARTPOLE_PPO
 from rewardlearn.algorithms.cail import CAIL
 from rewardlearn.algorithms.gail import GAIL
 from rewardlearn.algorithms.ic_gail import ICGAIL
 from rewardlearn.algorithms.two_iwil import TwoIWIL
 
-PPO = {"n_steps": 32, "batch_size": 256, "gae_lambda": 0.8, "gamma": 0.98, "n_epochs": 20,
-       "ent_coef": 0.0, "learning_rate": 1e-3}  # fmt: skip
+PPO = CARTPOLE_PPO
 MUJOCO = {  # benchmarks/deep_imitation.py's settings
     "n_envs": 8, "hidden": (32, 32), "disc_lr": 1e-3, "n_disc_updates_per_round": 4,
     "demo_batch_size": 128,

@@ -31,10 +31,9 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 
-from rewardlearn.algorithms import PreferenceRL
+from rewardlearn.algorithms import CARTPOLE_PPO, PreferenceRL
 
-PPO_SETTINGS = {"n_steps": 32, "batch_size": 256, "gae_lambda": 0.8, "gamma": 0.98,
-                "n_epochs": 20, "learning_rate": 1e-3, "ent_coef": 0.0}  # fmt: skip
+PPO_SETTINGS = CARTPOLE_PPO
 SELECTIONS = ("random", "disagreement", "mutual_information")
 OVERHEAD_TARGET = 0.15
 

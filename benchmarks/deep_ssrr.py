@@ -54,19 +54,12 @@ import torch
 from scipy.stats import pearsonr, spearmanr
 
 import rewardlearn as rl
+from rewardlearn.algorithms import CARTPOLE_PPO
 from rewardlearn.algorithms.drex import DREX
 from rewardlearn.algorithms.ssrr import SSRR
 from rewardlearn.algorithms.trex import TREX
 
-PPO_CARTPOLE = {  # rl-baselines3-zoo, constant learning rate
-    "n_steps": 32,
-    "batch_size": 256,
-    "gae_lambda": 0.8,
-    "gamma": 0.98,
-    "n_epochs": 20,
-    "ent_coef": 0.0,
-    "learning_rate": 1e-3,
-}
+PPO_CARTPOLE = CARTPOLE_PPO
 HELD_OUT_NOISE = np.linspace(1.0, 0.0, 11)
 NOISE_SCHEDULE = (0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8, 1.0)
 

@@ -39,17 +39,10 @@ import torch
 from scipy.stats import spearmanr
 
 import rewardlearn as rl
+from rewardlearn.algorithms import CARTPOLE_PPO
 from rewardlearn.algorithms.trex import TREX
 
-PPO_CARTPOLE = {  # rl-baselines3-zoo, constant learning rate
-    "n_steps": 32,
-    "batch_size": 256,
-    "gae_lambda": 0.8,
-    "gamma": 0.98,
-    "n_epochs": 20,
-    "ent_coef": 0.0,
-    "learning_rate": 1e-3,
-}
+PPO_CARTPOLE = CARTPOLE_PPO
 
 
 def expert(observation) -> int:

@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 import rewardlearn as rl
+from rewardlearn.algorithms import CARTPOLE_PPO
 
 # budgets and settings (rl-baselines3-zoo's for CartPole-v1 and Pendulum-v1; PPO's defaults
 # of Schulman et al. 2017 for MuJoCo, in rollouts of 4 x 512 steps)
@@ -40,8 +41,7 @@ EXPERTS = {
         "PPO",
         100_000,
         8,
-        {"n_steps": 32, "batch_size": 256, "gae_lambda": 0.8, "gamma": 0.98, "n_epochs": 20,
-         "ent_coef": 0.0, "learning_rate": 1e-3},
+        CARTPOLE_PPO,
     ),
     "Pendulum-v1": ("SAC", 20_000, 1, {"learning_rate": 1e-3}),
     "HalfCheetah-v5": ("PPO", 500_000, 4, MUJOCO_PPO),

@@ -4,17 +4,9 @@ expert and tuned PPO settings (the fixtures are in conftest.py)."""
 import numpy as np
 
 import rewardlearn as rl
+from rewardlearn.algorithms import CARTPOLE_PPO
 
-# PPO settings for CartPole-v1 (those of rl-baselines3-zoo, constant learning rate)
-PPO_CARTPOLE = {
-    "n_steps": 32,
-    "batch_size": 256,
-    "gae_lambda": 0.8,
-    "gamma": 0.98,
-    "n_epochs": 20,
-    "ent_coef": 0.0,
-    "learning_rate": 1e-3,
-}
+PPO_CARTPOLE = CARTPOLE_PPO  # rl-baselines3-zoo's
 
 
 def cartpole_expert(observation):

@@ -11,21 +11,13 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 
-from rewardlearn.algorithms import PreferenceRL
+from rewardlearn.algorithms import CARTPOLE_PPO, PreferenceRL
 from rewardlearn.algorithms._preference_loop import labels_per_round
 from rewardlearn.rewards import RewardEnsemble, SegmentFeedback
 from rewardlearn.teachers import ReturnsTeacher
 
 # tuned PPO settings for CartPole (rl-baselines3-zoo), shared by both learners
-PPO_SETTINGS = {
-    "n_steps": 32,
-    "batch_size": 256,
-    "gae_lambda": 0.8,
-    "gamma": 0.98,
-    "n_epochs": 20,
-    "learning_rate": 1e-3,
-    "ent_coef": 0.0,
-}
+PPO_SETTINGS = CARTPOLE_PPO
 
 
 @pytest.fixture(autouse=True)

@@ -25,12 +25,14 @@ from rewardlearn.algorithms.preference_rl import PreferenceRL
 from rewardlearn.algorithms.sample_maxent import SampleMaxEntIRL
 from rewardlearn.algorithms.ssrr import SSRR
 from rewardlearn.algorithms.trex import TREX
+from rewardlearn.algorithms.tuned import CARTPOLE_PPO
 from rewardlearn.algorithms.two_iwil import TwoIWIL
 
 __all__ = [
     "AIRL",
     "BIOIRL",
     "CAIL",
+    "CARTPOLE_PPO",
     "DREX",
     "GAIL",
     "ICGAIL",

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
+from rewardlearn.algorithms.tuned import CARTPOLE_PPO
 from rewardlearn.cli.common import UsageError, existing_file, progress_bar, require_cli_extra
 
 __all__ = [
@@ -51,15 +52,7 @@ DEFAULT_TIMESTEPS = 100_000
 BC_CHECKPOINTS = 5
 # PPO for small control tasks (rl-baselines3-zoo's CartPole-v1 settings): short rollouts, so
 # a round (one rollout of every copy of the env) is a few hundred steps
-PPO_SETTINGS = {
-    "n_steps": 32,
-    "batch_size": 256,
-    "gae_lambda": 0.8,
-    "gamma": 0.98,
-    "n_epochs": 20,
-    "ent_coef": 0.0,
-    "learning_rate": 1e-3,
-}
+PPO_SETTINGS = CARTPOLE_PPO
 N_ENVS = 8
 
 
