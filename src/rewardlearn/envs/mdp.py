@@ -116,6 +116,17 @@ class TabularMDP:
         """``(S, A * S)`` transpose of :attr:`backup_matrix`, for pushing visitation forward."""
         return sp.csr_array(self.backup_matrix.T)
 
+    @cached_property
+    def state_major_forward_matrix(self) -> sp.csr_array:
+        """:attr:`forward_matrix` with its columns in the order ``s * A + a`` of ``(S, A)``.
+
+        It pushes state-major ``(S, A)`` visitation forward; each row keeps the entry order
+        of :attr:`forward_matrix`, so the two give the same sums bit for bit.
+        """
+        F, S, A = self.forward_matrix, self.n_states, self.n_actions
+        indices = (F.indices % S) * A + F.indices // S
+        return sp.csr_array((F.data, indices, F.indptr), shape=F.shape)
+
     # ------------------------------------------------------------------ methods
     def reward(self, weights) -> np.ndarray:
         """Linear reward from weights.

@@ -30,31 +30,11 @@ def policy_to_internal(mdp: TabularMDP, policy, horizon: int | None) -> tuple[np
     The row sums are computed once (for the check and the rescaling) and the rescaled
     policy is written straight into the internal layout.
     """
-    S, A = mdp.n_states, mdp.n_actions
-    pi = as_float_array(policy, "policy", ndim=(2, 3) if horizon is None else (2, 3, 4))
-    if pi.shape[-2:] != (S, A):
-        raise ValueError(
-            f"policy: expected the last two dimensions (S, A) = ({S}, {A}), got {pi.shape}"
-        )
-    if pi.min() < 0:
-        raise ValueError("policy: action probabilities must be non-negative")
-    sums = pi.sum(axis=-1)
-    error = np.subtract(sums, 1.0)
-    np.abs(error, out=error)
-    if error.max() > 10 * PROBABILITY_ATOL:
-        index = tuple(int(i) for i in np.argwhere(error > 10 * PROBABILITY_ATOL)[0])
-        raise ValueError(
-            f"policy: each state's action probabilities must sum to 1, found "
-            f"{float(sums[index]):.12g} at index {index}"
-        )
+    pi = _policy_array(mdp, policy, horizon)
+    sums = _checked_sums(pi, pi.sum(axis=-1))
     if pi.ndim == 2:
         internal = (pi / sums[:, None]).T[:, :, None]
         return (internal if horizon is None else internal[None]), False
-    if horizon is not None and pi.shape[-3] not in (1, horizon):
-        raise ValueError(
-            f"policy: a time-indexed policy needs {horizon} steps (the horizon) or 1, got "
-            f"{pi.shape[-3]}; with a horizon, pass a batch of stationary policies as (n, 1, S, A)"
-        )
     if horizon is None:  # (n, S, A) -> (A, S, n)
         order, sums = (2, 1, 0), sums.T[None]
     elif pi.ndim == 3:  # (H, S, A) -> (H, A, S, 1)
@@ -67,6 +47,54 @@ def policy_to_internal(mdp: TabularMDP, policy, horizon: int | None) -> tuple[np
     if horizon is not None and pi.ndim == 3:
         return internal[..., None], False
     return internal, True
+
+
+def _policy_array(mdp: TabularMDP, policy, horizon: int | None) -> np.ndarray:
+    S, A = mdp.n_states, mdp.n_actions
+    pi = as_float_array(policy, "policy", ndim=(2, 3) if horizon is None else (2, 3, 4))
+    if pi.shape[-2:] != (S, A):
+        raise ValueError(
+            f"policy: expected the last two dimensions (S, A) = ({S}, {A}), got {pi.shape}"
+        )
+    if pi.min() < 0:
+        raise ValueError("policy: action probabilities must be non-negative")
+    if horizon is not None and pi.ndim > 2 and pi.shape[-3] not in (1, horizon):
+        raise ValueError(
+            f"policy: a time-indexed policy needs {horizon} steps (the horizon) or 1, got "
+            f"{pi.shape[-3]}; with a horizon, pass a batch of stationary policies as (n, 1, S, A)"
+        )
+    return pi
+
+
+def _checked_sums(pi: np.ndarray, sums: np.ndarray) -> np.ndarray:
+    """``sums``, the action totals of ``pi``, once each is checked to be 1 within tolerance."""
+    error = np.subtract(sums, 1.0)
+    np.abs(error, out=error)
+    if not error.max() <= 10 * PROBABILITY_ATOL:  # NaN fails too
+        index = tuple(int(i) for i in np.argwhere(~(error <= 10 * PROBABILITY_ATOL))[0])
+        raise ValueError(
+            f"policy: each state's action probabilities must sum to 1, found "
+            f"{float(sums[index]):.12g} at index {index}"
+        )
+    return sums
+
+
+def state_major_policy(mdp: TabularMDP, policy, horizon: int) -> tuple[np.ndarray, np.ndarray]:
+    """One policy over a horizon, checked as by :func:`policy_to_internal`, in its own layout.
+
+    The policy is stationary ``(S, A)`` or time-indexed ``(H or 1, S, A)``.
+
+    Returns:
+        The policy as ``(H or 1, S, A)`` (a view where possible) and its action totals
+        ``(H or 1, S)``, each within ``10 * PROBABILITY_ATOL`` of 1: dividing by them is
+        what normalises the policy. The totals come from one matrix product, far faster
+        than a reduction over the short action axis.
+    """
+    pi = _policy_array(mdp, policy, horizon)
+    if pi.ndim == 4:
+        raise ValueError("policy: expected one policy, (S, A) or (H, S, A)")
+    pi = pi.reshape(-1, *pi.shape[-2:])
+    return pi, _checked_sums(pi, pi @ np.ones(pi.shape[-1]))
 
 
 def discounted_backup_matrix(mdp: TabularMDP, gamma: float | None = None):

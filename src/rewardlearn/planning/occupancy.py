@@ -20,6 +20,7 @@ from rewardlearn.planning._arrays import (
     policy_to_internal,
     product_into,
     resolve_horizon,
+    state_major_policy,
     to_public,
 )
 from rewardlearn.planning._linear import METHODS, policy_transitions, solve_fixed_point
@@ -107,7 +108,12 @@ def signed_occupancy(
     tol = check_tol(tol)
     check_choice(method, "method", METHODS)
     H = resolve_horizon(mdp, horizon)
-    pi, batched = policy_to_internal(mdp, policy, H)
+    # one policy over a horizon (a planner's, say) is pushed forward in its own layout
+    state_major = H is not None and getattr(policy, "ndim", None) in (2, 3)
+    if state_major:
+        pi, sums = state_major_policy(mdp, policy, H)
+    else:
+        pi, batched = policy_to_internal(mdp, policy, H)
     gamma = mdp.gamma if discount is None else check_unit_interval(discount, "discount")
     if H is None and gamma >= 1.0:
         raise ValueError("discount: an infinite-horizon occupancy needs a discount below 1")
@@ -115,6 +121,8 @@ def signed_occupancy(
     steps = float(H) if H is not None else 1.0 / (1.0 - gamma)
     if not np.abs(start).sum() * steps <= VALUE_LIMIT:
         raise ValueError("initial: the start measure is too large for its visitation to be finite")
+    if state_major:
+        return _state_major_forward_pass(mdp, pi, sums, H, gamma, start)
     if H is not None:
         state, state_action = _forward_pass(mdp, pi, H, gamma, start)
         return Occupancy(to_public(state, batched), to_public(state_action, batched, actions=True))
@@ -172,6 +180,38 @@ def _forward_pass(
                 D_ += start_[t + 1]
         weight *= discount
     return state_action.sum(axis=0), state_action
+
+
+def _state_major_forward_pass(
+    mdp: TabularMDP, pi: np.ndarray, sums: np.ndarray, H: int, discount: float, start
+) -> Occupancy:
+    """:func:`_forward_pass` of one policy ``(H or 1, S, A)`` with action totals ``sums``.
+
+    Each step's mass is divided by the totals before it meets the policy, which normalises
+    the policy without a copy of it; the visitation is built in the public ``(S, A)``
+    layout and pushed forward by ``mdp.state_major_forward_matrix``.
+    """
+    S, A = mdp.n_states, mdp.n_actions
+    forward = mdp.state_major_forward_matrix
+    D, scaled_mass = start[0].copy(), np.empty(S)
+    state_action, joint = np.zeros((S, A)), np.empty((S, A))
+    scaled = np.empty((S, A)) if discount != 1.0 else None
+    weight = 1.0
+    for t in range(H):
+        k = min(t, len(pi) - 1)
+        np.divide(D, sums[k], out=scaled_mass)
+        np.multiply(scaled_mass[:, None], pi[k], out=joint)
+        if weight == 1.0:  # weight * joint is joint itself
+            state_action += joint
+        else:
+            np.multiply(joint, weight, out=scaled)
+            state_action += scaled
+        if t + 1 < H:
+            product_into(forward, joint.reshape(-1), D)
+            if len(start) > 1:
+                D += start[t + 1]
+        weight *= discount
+    return Occupancy(state_action @ np.ones(A), state_action)
 
 
 def feature_expectations(

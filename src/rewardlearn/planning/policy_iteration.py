@@ -13,6 +13,7 @@ import scipy.sparse as sp
 from scipy.sparse.linalg import splu
 
 from rewardlearn.envs.mdp import TabularMDP, check_tabular_mdp
+from rewardlearn.planning._arrays import product_into
 
 __all__ = ["PolicyIteration"]
 
@@ -24,6 +25,12 @@ optimal to within ``IMPROVEMENT_TOL * (1 + max |Q|) / (1 - gamma)``."""
 DENSE_STATES = 128
 """Up to this many states a policy is evaluated by a dense solve (``S * S`` floats, 128 KiB
 at most), which beats the sparse factorisation's fixed cost on small MDPs."""
+
+
+STACKED_SYSTEM_ENTRIES = 4096
+"""Dense systems of several policies are solved in stacks of about this many entries
+(32 KiB, one 64-state system): small MDPs save per-call work, while the stack never holds
+more than one system's worth beyond a single solve's memory."""
 
 
 class PolicyIteration:
@@ -62,9 +69,10 @@ class PolicyIteration:
         """
         S, A, n = self.S, self.A, R.shape[-1]
         if V0 is not None:
-            V = V0
+            V = np.ascontiguousarray(V0)
+            q = np.empty((A, S, n))
             for _ in range(sweeps + 1):
-                q = (self.backup @ V).reshape(A, S, n)
+                product_into(self.backup, V, q.reshape(A * S, n))
                 q *= self.gamma
                 q += R
                 V = q.max(axis=0)
@@ -81,7 +89,7 @@ class PolicyIteration:
             v = self._evaluate(R_active, pols)
             V[:, active] = v
             k = len(active)
-            q = (self.backup @ v).reshape(A, S, k)
+            q = product_into(self.backup, v, np.empty((A * S, k))).reshape(A, S, k)
             q *= self.gamma
             q += R_active
             Q[..., active] = q
@@ -120,15 +128,24 @@ class PolicyIteration:
             offsets = np.repeat(starts - ends + lengths, lengths) + np.arange(ends[-1])
             which = np.repeat(np.arange(len(rows)), lengths)
             cols, vals = B.indices[offsets], B.data[offsets] * -self.gamma
-            V = np.empty((S, k))
-            system = np.empty((S, S))
-            for j in range(k):
-                part = slice(np.searchsorted(which, j * S), np.searchsorted(which, (j + 1) * S))
-                system[:] = 0.0
-                system.flat[:: S + 1] = 1.0
-                system[which[part] - j * S, cols[part]] += vals[part]
-                V[:, j] = np.linalg.solve(system, Rpi[j])
-            return V
+            V = np.empty((k, S))
+            group = max(1, min(k, STACKED_SYSTEM_ENTRIES // (S * S)))
+            systems = np.empty((group, S, S))
+            policy, state = np.divmod(which, S)
+            firsts = range(0, k, group)
+            bounds = np.searchsorted(policy, [*firsts, k])  # each stack's span of entries
+            for first, low, high in zip(firsts, bounds[:-1], bounds[1:], strict=True):
+                size = min(group, k - first)
+                batch = systems[:size]
+                batch.fill(0.0)
+                batch.reshape(size, S * S)[:, :: S + 1] = 1.0
+                # each (policy, state) row holds distinct columns, so += adds each entry once
+                batch[policy[low:high] - first, state[low:high], cols[low:high]] += vals[low:high]
+                # a stacked solve: LAPACK solves each system as it would alone
+                V[first : first + size] = np.linalg.solve(
+                    batch, Rpi[first : first + size, :, None]
+                )[..., 0]
+            return np.ascontiguousarray(V.T)
         indptr = np.zeros(len(rows) + 1, dtype=np.int64)
         np.cumsum(lengths + 1, out=indptr[1:])
         first = indptr[:-1]

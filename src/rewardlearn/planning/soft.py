@@ -261,12 +261,15 @@ def _soft_backward_induction(
             np.subtract(Z, peak, out=pt)
             np.exp(pt, out=pt)
             np.sum(pt, axis=0, out=total)
-            pt /= total
+            np.divide(pt.T, total.T[..., None], out=policy[:, t].reshape(pt.T.shape))
             np.log(total, out=U_next)
             U_next += peak
-            np.divide(U_next.T, beta, out=V[:, t].reshape(U_next.T.shape))
-            np.divide(Z.T, beta, out=Q[:, t].reshape(Z.T.shape))
-            np.copyto(policy[:, t].reshape(pt.T.shape), pt.T)
+            if beta == 1.0:  # x / 1.0 is x: a plain copy is faster
+                np.copyto(V[:, t].reshape(U_next.T.shape), U_next.T)
+                np.copyto(Q[:, t].reshape(Z.T.shape), Z.T)
+            else:
+                np.divide(U_next.T, beta, out=V[:, t].reshape(U_next.T.shape))
+                np.divide(Z.T, beta, out=Q[:, t].reshape(Z.T.shape))
     if batched:
         return V, Q, policy
     return V[0], Q[0], policy[0]
