@@ -241,6 +241,9 @@ def _binary_terms(margins: np.ndarray, buffers=None) -> tuple[np.ndarray, np.nda
 
     With ``a = |x|``, ``q = sigmoid(a)``: ``H(sigmoid(x)) = -log q + (1 - q) a`` and
     ``sigmoid(x) = q`` or ``1 - q`` by the sign of x; in place, stably, in ``buffers``.
+    The choice by sign is arithmetic, ``(1 - q) + [x >= 0] (2 q - 1)``, exactly ``q`` or
+    ``1 - q``: with q in [1/2, 1] both terms are exact (Sterbenz), and a masked copy costs
+    several times as much.
     """
     n, width = margins.shape
     buffers = buffers or [np.empty((n, width)) for _ in range(4)] + [np.empty((n, width), bool)]
@@ -252,7 +255,9 @@ def _binary_terms(margins: np.ndarray, buffers=None) -> tuple[np.ndarray, np.nda
     np.negative(np.log(q, out=entropy), out=entropy)
     a *= np.subtract(1.0, q, out=other)
     entropy += a
-    np.copyto(other, q, where=np.greater_equal(margins, 0, out=mask))  # q if x >= 0, 1 - q
+    np.subtract(q, other, out=a)  # 2 q - 1, exactly
+    a *= np.greater_equal(margins, 0, out=mask)
+    other += a  # q if x >= 0, else 1 - q
     return np.add.reduce(other, axis=0) / n, np.add.reduce(entropy, axis=0) / n
 
 
