@@ -7,6 +7,7 @@ general code (the batched, action-major forward pass; one solve per policy).
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 import rewardlearn as rl
 from rewardlearn.planning.occupancy import signed_occupancy
@@ -103,3 +104,21 @@ def test_stacked_dense_solves_equal_one_solve_per_policy():
         P_pi = P[np.arange(S), policies[j]]
         exact = np.linalg.solve(np.eye(S) - mdp.gamma * P_pi, rewards[j])
         np.testing.assert_allclose(stacked[:, j], exact, rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.parametrize("gamma", [1.0, 0.9])
+def test_discounted_backup_matrix_is_kept_and_exact(gamma):
+    garnet = rl.envs.random_mdp(30, 3, 2, branching=4, gamma=gamma, horizon=5, rng=4)
+    matrix = garnet.discounted_backup_matrix
+    assert matrix is garnet.discounted_backup_matrix  # scaled once, not at every plan
+    assert (matrix is garnet.backup_matrix) == (gamma == 1.0)
+    assert np.array_equal(matrix.toarray(), garnet.backup_matrix.toarray() * gamma)
+    # 32-bit indices give the same products as the transitions' own 64-bit ones
+    assert garnet.transitions.indices.dtype == np.int64
+    assert matrix.indices.dtype == garnet.forward_matrix.indices.dtype == np.int32
+    V = np.random.default_rng(0).normal(size=(30, 4))
+    wide = sp.csr_array(
+        (matrix.data, matrix.indices.astype(np.int64), matrix.indptr.astype(np.int64)),
+        shape=matrix.shape,
+    )
+    assert np.array_equal(matrix @ V, wide @ V)

@@ -109,12 +109,23 @@ class TabularMDP:
             keep = np.tile(~self.terminal, A).astype(np.float64)
             matrix = sp.csr_array(sp.diags_array(keep) @ matrix)
             matrix.eliminate_zeros()
-        return matrix
+        return _compact_indices(matrix)
+
+    @cached_property
+    def discounted_backup_matrix(self) -> sp.csr_array:
+        """``gamma * backup_matrix``, so that a backup is one product.
+
+        It is the backup matrix itself when gamma is 1, and kept otherwise: scaling a large
+        matrix costs as much as many backups.
+        """
+        if self.gamma == 1.0:
+            return self.backup_matrix
+        return self.backup_matrix * self.gamma
 
     @cached_property
     def forward_matrix(self) -> sp.csr_array:
         """``(S, A * S)`` transpose of :attr:`backup_matrix`, for pushing visitation forward."""
-        return sp.csr_array(self.backup_matrix.T)
+        return _compact_indices(sp.csr_array(self.backup_matrix.T))
 
     @cached_property
     def state_major_forward_matrix(self) -> sp.csr_array:
@@ -282,6 +293,16 @@ def _as_initial(initial, n_states: int) -> np.ndarray:
         )
     check_distribution(p, "initial")
     return p / p.sum()
+
+
+def _compact_indices(matrix: sp.csr_array) -> sp.csr_array:
+    """``matrix`` with 32-bit indices where they fit: the same products in less memory."""
+    if matrix.indices.dtype == np.int32 or max(*matrix.shape, matrix.nnz) >= 2**31 - 1:
+        return matrix
+    return sp.csr_array(
+        (matrix.data, matrix.indices.astype(np.int32), matrix.indptr.astype(np.int32)),
+        shape=matrix.shape,
+    )
 
 
 def _as_terminal(terminal, n_states: int) -> np.ndarray:

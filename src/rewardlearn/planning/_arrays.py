@@ -99,7 +99,9 @@ def state_major_policy(mdp: TabularMDP, policy, horizon: int) -> tuple[np.ndarra
 
 def discounted_backup_matrix(mdp: TabularMDP, gamma: float | None = None):
     """``gamma * backup_matrix``, so a backup is one product with no separate scaling."""
-    return mdp.backup_matrix * (mdp.gamma if gamma is None else gamma)
+    if gamma is None or gamma == mdp.gamma:
+        return mdp.discounted_backup_matrix
+    return mdp.backup_matrix * gamma
 
 
 def backup(matrix, V: np.ndarray, n_actions: int) -> np.ndarray:
