@@ -248,7 +248,10 @@ def main() -> None:
     seconds = min(times["new"])
     policy, occ = backup_and_occupancy()
     old_policy, (old_state, _) = previous_backup_and_occupancy()
-    assert np.array_equal(policy, old_policy) and np.array_equal(occ.state, old_state)
+    # the policy is the same bits; the visitation is summed in another order (1e-14 relative)
+    assert np.array_equal(policy, old_policy)
+    drift = float(np.max(np.abs(occ.state - old_state)) / np.max(np.abs(old_state)))
+    assert drift <= 1e-12, drift
     reference_seconds, (reference_policy, reference_state) = best_time(
         lambda: dense_reference_soft_fh(garnet, reward, 50), 2
     )
@@ -258,9 +261,10 @@ def main() -> None:
     print(
         line(
             "finite-horizon soft backup + occupancy, random MDP (1000 states, 10 actions, "
-            "branching 10, horizon 50; results identical to the previous)",
+            "branching 10, horizon 50; the previous policy bit for bit)",
             seconds, 6, min(times["previous"]), peaks=peaks,
         )
+        + f"; visitation within {drift:.0e} of the previous (relative, must be <= 1e-12)"
         + f"; dense reference {reference_seconds * 1e3:.0f} ms; max policy difference "
         f"{policy_gap:.1e}, max occupancy difference {occupancy_gap:.1e} (must be <= 1e-6)"
     )  # fmt: skip

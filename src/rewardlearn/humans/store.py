@@ -169,15 +169,13 @@ class SessionStore:
         A gap (a record deleted by hand) would make later answers invisible to the readers
         that ask only for what is new, so it is an error, not something to skip.
         """
-        n_queries, last_query, odd = db.execute(
-            f"SELECT COUNT(*), MAX(query_id), COUNT(*) - COUNT(CASE WHEN {self._VALID_ID} "
-            "THEN 1 END) FROM queries WHERE token = ?", (token,)
-        ).fetchone()  # fmt: skip
-        n_answers, last_answer, orphans = db.execute(
-            "SELECT COUNT(*), MAX(a.query_id), COUNT(*) - COUNT(q.query_id) FROM answers a "
-            "LEFT JOIN queries q ON q.token = a.token AND q.query_id = a.query_id "
-            "WHERE a.token = ?", (token,)
-        ).fetchone()  # fmt: skip
+        n_queries, last_query, odd, n_answers, last_answer, orphans = db.execute(
+            f"SELECT * FROM (SELECT COUNT(*), MAX(query_id), COUNT(*) - COUNT(CASE WHEN "
+            f"{self._VALID_ID} THEN 1 END) FROM queries WHERE token = ?) AS asked, (SELECT "
+            "COUNT(*), MAX(a.query_id), COUNT(*) - COUNT(q.query_id) FROM answers a LEFT JOIN "
+            "queries q ON q.token = a.token AND q.query_id = a.query_id WHERE a.token = ?) AS "
+            "given", (token, token)
+        ).fetchone()  # one statement for both tables  # fmt: skip
         if odd:
             raise self.record_error(token, "a query id is not a non-negative integer")
         if orphans:
