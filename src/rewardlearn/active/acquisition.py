@@ -41,8 +41,9 @@ from rewardlearn._validation import as_float_array, as_rng
 from rewardlearn.active._pairwise import entropy as _entropy
 from rewardlearn.active._pairwise import pairwise_information
 from rewardlearn.feedback.base import Feedback, as_weights
-from rewardlearn.feedback.choices import Choice, Comparison, WeakComparison
+from rewardlearn.feedback.choices import Choice, Comparison
 from rewardlearn.feedback.language import LanguageComparison
+from rewardlearn.feedback.weak_comparisons import WeakComparison
 
 __all__ = [
     "ACQUISITIONS",

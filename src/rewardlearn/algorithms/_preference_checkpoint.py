@@ -27,7 +27,8 @@ from pathlib import Path
 import numpy as np
 
 from rewardlearn.data.io import atomic_write_text
-from rewardlearn.feedback.choices import Comparison, WeakComparison
+from rewardlearn.feedback.choices import Comparison
+from rewardlearn.feedback.weak_comparisons import WeakComparison
 from rewardlearn.rewards.segments import Segments, load_segments, save_segments
 
 PROGRESS = "progress.json"

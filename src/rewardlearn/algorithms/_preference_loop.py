@@ -11,7 +11,8 @@ import numpy as np
 import torch
 
 from rewardlearn.active.acquisition import ACQUISITIONS
-from rewardlearn.feedback.choices import Comparison, WeakComparison
+from rewardlearn.feedback.choices import Comparison
+from rewardlearn.feedback.weak_comparisons import WeakComparison
 from rewardlearn.rewards.ensemble import RewardEnsemble
 from rewardlearn.rewards.preference import segment_returns
 from rewardlearn.rewards.segments import Segments

@@ -14,7 +14,7 @@ from rewardlearn.feedback.base import (
     feedback_types,
     log_softmax_choice,
 )
-from rewardlearn.feedback.choices import Choice, Comparison, Ranking, WeakComparison
+from rewardlearn.feedback.choices import Choice, Comparison, Ranking
 from rewardlearn.feedback.demonstrations import (
     Demonstration,
     StateActionDemonstration,
@@ -42,6 +42,7 @@ from rewardlearn.feedback.io import (
 )
 from rewardlearn.feedback.language import LanguageComparison, imagined_changes
 from rewardlearn.feedback.ratings import Rating, even_cutpoints, fit_cutpoints
+from rewardlearn.feedback.weak_comparisons import WeakComparison
 
 __all__ = [
     "FEEDBACK_SCHEMA_VERSION",

@@ -31,7 +31,7 @@ from rewardlearn.feedback.checks import (
 )
 from rewardlearn.feedback.records import Field
 
-__all__ = ["Choice", "Comparison", "Ranking", "WeakComparison"]
+__all__ = ["Choice", "Comparison", "Ranking"]
 
 COMPARISON_MODELS = ("bradley_terry", "thurstone")
 
@@ -253,50 +253,6 @@ class Comparison(Choice):
         else:
             total = _sum_log_sigmoid(weights, difference)
         return float(total[0]) if single else total
-
-
-@dataclass(frozen=True, eq=False)
-class WeakComparison(Choice):
-    """Comparisons that may be answered "about equal" (index 2).
-
-    Davidson's (1970) extension of Bradley-Terry, in choice form: the third option, a tie,
-    has utility ``log(nu) + beta (r_a + r_b) / 2``, so
-    ``P(tie) = nu sqrt(P_a P_b)`` relative to the two strict answers.
-
-    Args:
-        options: ``(m, 2, d)`` features of both trajectories of each pair.
-        chosen: ``(m,)`` 0 (first better), 1 (second better) or 2 (about equal).
-        beta: Rationality.
-        tie: Davidson's nu > 0; larger values make "about equal" more likely.
-    """
-
-    tie: float = 1.0
-    n_options: ClassVar[int] = 2
-    extra_choices: ClassVar[int] = 1
-    record_fields = (*Choice.record_fields, Field("tie", optional=True))
-    pool_fields = ("beta", "tie")
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        object.__setattr__(self, "tie", check_rationality(self.tie, "tie", "tie propensity"))
-
-    def _utilities(self, W) -> tuple[np.ndarray, bool]:
-        strict, single = super()._utilities(W)
-        tie = np.log(self.tie) + 0.5 * (strict[..., :1] + strict[..., 1:])
-        return np.concatenate([strict, tie], axis=-1), single
-
-    def option_utilities(self, W) -> np.ndarray:
-        """``(3, n, m)``: first better, second better, about equal."""
-        utilities = super().option_utilities(W)
-        np.add(utilities[0], utilities[1], out=utilities[2])
-        utilities[2] *= 0.5
-        utilities[2] += np.log(self.tie)
-        return utilities
-
-    def _torch_utilities(self, scaled):
-        torch = _torch()
-        tie = np.log(self.tie) + scaled.mean(dim=-1, keepdim=True)
-        return torch.cat([scaled, tie], dim=-1)
 
 
 @dataclass(frozen=True, eq=False)

@@ -21,7 +21,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from rewardlearn.feedback.choices import Comparison, WeakComparison
+from rewardlearn.feedback.choices import Comparison
+from rewardlearn.feedback.weak_comparisons import WeakComparison
 from rewardlearn.humans.kinds.base import InvalidAnswerError, check_fields, is_integer
 from rewardlearn.humans.segment_batches import KIND, SegmentBatches
 from rewardlearn.humans.segment_frames import segment_display

@@ -21,7 +21,8 @@ from rewardlearn._validation import (
     check_positive,
     check_unit_interval,
 )
-from rewardlearn.feedback.choices import Comparison, WeakComparison
+from rewardlearn.feedback.choices import Comparison
+from rewardlearn.feedback.weak_comparisons import WeakComparison
 
 __all__ = ["BPrefAnswers", "BPrefTeacher"]
 

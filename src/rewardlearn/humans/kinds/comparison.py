@@ -6,7 +6,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from rewardlearn.feedback.choices import WeakComparison
+from rewardlearn.feedback.weak_comparisons import WeakComparison
 from rewardlearn.humans.kinds.base import InvalidAnswerError, is_integer, register
 from rewardlearn.humans.kinds.pooled import PoolKind
 
