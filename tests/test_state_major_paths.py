@@ -122,3 +122,30 @@ def test_discounted_backup_matrix_is_kept_and_exact(gamma):
         shape=matrix.shape,
     )
     assert np.array_equal(matrix @ V, wide @ V)
+
+
+def test_kept_matrices_are_independent_of_each_other():
+    garnet = rl.envs.random_mdp(40, 4, 3, branching=4, gamma=0.9, horizon=H, rng=5)
+    pi = np.full((H, 40, 4), 0.25)
+    before = signed_occupancy(garnet, pi[None]).state
+    garnet.state_major_forward_matrix.max()  # scipy sorts this matrix's indices in place
+    assert np.array_equal(signed_occupancy(garnet, pi[None]).state, before)
+
+
+def test_discounted_backup_matrix_follows_a_changed_discount():
+    grid = rl.envs.feature_gridworld(4, 3, gamma=0.9, rng=0)
+    reward = grid.reward(grid.true_weights)
+    rl.planning.value_iteration(grid, reward)  # keeps the matrix for gamma 0.9
+    grid.gamma = 0.5
+    fresh = rl.envs.feature_gridworld(4, 3, gamma=0.5, rng=0)
+    assert np.array_equal(
+        rl.planning.value_iteration(grid, reward).V, rl.planning.value_iteration(fresh, reward).V
+    )
+
+
+def test_one_policy_errors_name_the_index_as_given():
+    mdp = rl.envs.random_mdp(10, 3, 2, branching=3, gamma=0.9, horizon=4, rng=0)
+    stationary = np.full((10, 3), 1 / 3)
+    stationary[3] *= 1.01
+    with pytest.raises(ValueError, match=r"found 1\.01 at index \(3,\)"):
+        rl.planning.occupancy(mdp, stationary)

@@ -23,7 +23,7 @@ except ImportError:  # pragma: no cover
 _CACHE_CHUNK = 262_144
 """Entries of one block of margins (2 MB per buffer)."""
 
-_KEPT = threading.local()
+_KEPT, _KEPT_ENTRIES = threading.local(), 4_000_000  # at most 32 MB of floats per thread
 
 
 def _workspace(n: int, width: int, count: int) -> list[np.ndarray]:
@@ -35,9 +35,12 @@ def _workspace(n: int, width: int, count: int) -> list[np.ndarray]:
     written before it is read.)
     """
     size = n * width
+    if count * size > _KEPT_ENTRIES:  # too large to hold on to
+        return [np.empty((n, width)) for _ in range(count)] + [np.empty((n, width), bool)]
     floats, flags = getattr(_KEPT, "floats", None), getattr(_KEPT, "flags", None)
     if floats is None or floats.shape[0] < count or floats.shape[1] < size:
-        floats = _KEPT.floats = np.empty((count, size))
+        shape = (count, size) if floats is None else np.maximum(floats.shape, (count, size))
+        floats = _KEPT.floats = np.empty(tuple(shape))
     if flags is None or flags.size < size:
         flags = _KEPT.flags = np.empty(size, bool)
     return [floats[i, :size].reshape(n, width) for i in range(count)] + [
@@ -58,8 +61,8 @@ def _binary_terms(margins: np.ndarray, buffers=None) -> tuple[np.ndarray, np.nda
     With ``a = |x|``, ``q = sigmoid(a)``: ``H(sigmoid(x)) = -log q + (1 - q) a`` and
     ``sigmoid(x) = q`` or ``1 - q`` by the sign of x; in place, stably, in ``buffers``.
     The choice by sign is arithmetic, ``(1 - q) + [x >= 0] (2 q - 1)``, exactly ``q`` or
-    ``1 - q``: with q in [1/2, 1] both terms are exact (Sterbenz), and a masked copy costs
-    several times as much.
+    ``1 - q``: a q in [1/2, 1] is a multiple of 2^-53, so ``1 - q``, ``2 q - 1`` and their
+    sum q are all exact; a masked copy costs several times as much.
     """
     n, width = margins.shape
     buffers = buffers or [np.empty((n, width)) for _ in range(4)] + [np.empty((n, width), bool)]

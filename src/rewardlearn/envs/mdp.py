@@ -111,16 +111,20 @@ class TabularMDP:
             matrix.eliminate_zeros()
         return _compact_indices(matrix)
 
-    @cached_property
+    @property
     def discounted_backup_matrix(self) -> sp.csr_array:
         """``gamma * backup_matrix``, so that a backup is one product.
 
-        It is the backup matrix itself when gamma is 1, and kept otherwise: scaling a large
-        matrix costs as much as many backups.
+        It is the backup matrix itself when gamma is 1, and kept otherwise (for the current
+        gamma): scaling a large matrix costs as much as many backups.
         """
-        if self.gamma == 1.0:
-            return self.backup_matrix
-        return self.backup_matrix * self.gamma
+        kept = self.__dict__.get("_discounted")
+        if kept is None or kept[0] != self.gamma:
+            matrix = self.backup_matrix
+            kept = self.__dict__["_discounted"] = (
+                self.gamma, matrix if self.gamma == 1.0 else matrix * self.gamma
+            )  # fmt: skip
+        return kept[1]
 
     @cached_property
     def forward_matrix(self) -> sp.csr_array:
@@ -136,7 +140,8 @@ class TabularMDP:
         """
         F, S, A = self.forward_matrix, self.n_states, self.n_actions
         indices = (F.indices % S) * A + F.indices // S
-        return sp.csr_array((F.data, indices, F.indptr), shape=F.shape)
+        # copies: scipy sorts indices in place (for .max(), say), which would reorder shared data
+        return sp.csr_array((F.data.copy(), indices, F.indptr.copy()), shape=F.shape)
 
     # ------------------------------------------------------------------ methods
     def reward(self, weights) -> np.ndarray:

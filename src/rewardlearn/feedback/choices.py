@@ -1,7 +1,9 @@
-"""Explicit choices among options: K-way choices, comparisons, weak comparisons, rankings.
+"""Explicit choices among options: K-way choices, comparisons and rankings.
 
 Every option is given by its feature counts ``Phi`` (summed along the trajectory it stands
 for), so an answer set is ``options`` of shape ``(m, K, d)`` with ``chosen`` ``(m,)``.
+Comparisons that may be answered "about equal" are in
+:mod:`rewardlearn.feedback.weak_comparisons`.
 """
 
 from __future__ import annotations
@@ -351,3 +353,12 @@ class Ranking(Choice):
                 mask &= ~(1 << option)
             columns.append(total)
         return np.stack(columns, axis=-1)
+
+
+def __getattr__(name: str):
+    """``WeakComparison``, which lives in :mod:`rewardlearn.feedback.weak_comparisons`."""
+    if name == "WeakComparison":
+        from rewardlearn.feedback.weak_comparisons import WeakComparison
+
+        return WeakComparison
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

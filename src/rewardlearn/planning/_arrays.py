@@ -93,8 +93,8 @@ def state_major_policy(mdp: TabularMDP, policy, horizon: int) -> tuple[np.ndarra
     pi = _policy_array(mdp, policy, horizon)
     if pi.ndim == 4:
         raise ValueError("policy: expected one policy, (S, A) or (H, S, A)")
-    pi = pi.reshape(-1, *pi.shape[-2:])
-    return pi, _checked_sums(pi, pi @ np.ones(pi.shape[-1]))
+    sums = _checked_sums(pi, pi @ np.ones(pi.shape[-1]))  # indices as given, in errors
+    return pi.reshape(-1, *pi.shape[-2:]), sums.reshape(-1, pi.shape[-2])
 
 
 def discounted_backup_matrix(mdp: TabularMDP, gamma: float | None = None):
@@ -119,6 +119,8 @@ def product_into(matrix, x: np.ndarray, out: np.ndarray) -> np.ndarray:
     allocating the result or scipy's per-call dispatch: planners call it once per step.
     """
     rows, cols = matrix.shape
+    if not out.flags.c_contiguous:  # the kernels write through a flat view
+        raise ValueError("out: expected a C-contiguous array")
     out.fill(0.0)
     if x.ndim == 1:
         _sparsetools.csr_matvec(rows, cols, matrix.indptr, matrix.indices, matrix.data, x, out)
