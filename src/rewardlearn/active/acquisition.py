@@ -239,12 +239,11 @@ def mutual_information(query: Choice, W, *, rng=None, bits: bool = False) -> np.
     if not isinstance(bits, (bool, np.bool_)):
         raise TypeError(f"bits: expected True or False, got {bits!r}")
     scores = np.empty(query.n_answers)
-    if type(query) is Comparison and query.model == "bradley_terry":
+    weak = type(query) is WeakComparison
+    if weak or (type(query) is Comparison and query.model == "bradley_terry"):
         difference = query.beta * (query.options[:, 0] - query.options[:, 1])
-        pairwise_information(W, difference, scores)
-    elif type(query) is WeakComparison:
-        difference = query.beta * (query.options[:, 0] - query.options[:, 1])
-        pairwise_information(W, difference, scores, log_tie=float(np.log(query.tie)))
+        log_tie = float(np.log(query.tie)) if weak else None
+        pairwise_information(W, difference, scores, log_tie=log_tie)
     elif _is_softmax(query):
         for part, P, H in _softmax_parts(query, W):
             scores[part] = _entropy(P.mean(axis=1), axis=0) - H.mean(axis=0)

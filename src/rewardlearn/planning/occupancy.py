@@ -159,26 +159,16 @@ def _forward_pass(
     """
     S, A, n = mdp.n_states, mdp.n_actions, pi.shape[-1]
     D = np.repeat(start[0][:, None], n, axis=1)
-    state_action = np.zeros((A, S, n))
-    joint, scaled = np.empty((A, S, n)), np.empty((A, S, n)) if discount != 1.0 else None
-    views = (D, state_action, joint, scaled, pi, start[:, :, None])
+    state_action, joint = np.zeros((A, S, n)), np.empty((A, S, n))
+    views = (D, state_action, joint, pi, start[:, :, None])
     if n == 1:  # the same arithmetic on 2-D views, which numpy broadcasts faster
-        views = tuple(None if a is None else a[..., 0] for a in views)
-    D_, total, joint_, scaled_, pi_, start_ = views
-    flat = joint_.reshape(A * S, *joint_.shape[2:])
-    weight = 1.0
-    for t in range(H):
+        views = tuple(a[..., 0] for a in views)
+    D_, total, joint_, pi_, start_ = views
+
+    def mix(t: int) -> None:
         np.multiply(D_, pi_[min(t, len(pi) - 1)], out=joint_)
-        if weight == 1.0:  # weight * joint is joint itself
-            total += joint_
-        else:
-            np.multiply(joint_, weight, out=scaled_)
-            total += scaled_
-        if t + 1 < H:
-            product_into(mdp.forward_matrix, flat, D_)
-            if len(start) > 1:
-                D_ += start_[t + 1]
-        weight *= discount
+
+    _push_forward(mdp.forward_matrix, D_, joint_, total, mix, H, discount, start_)
     return state_action.sum(axis=0), state_action
 
 
@@ -192,26 +182,40 @@ def _state_major_forward_pass(
     layout and pushed forward by ``mdp.state_major_forward_matrix``.
     """
     S, A = mdp.n_states, mdp.n_actions
-    forward = mdp.state_major_forward_matrix
     D, scaled_mass = start[0].copy(), np.empty(S)
     state_action, joint = np.zeros((S, A)), np.empty((S, A))
-    scaled = np.empty((S, A)) if discount != 1.0 else None
-    weight = 1.0
-    for t in range(H):
+
+    def mix(t: int) -> None:
         k = min(t, len(pi) - 1)
         np.divide(D, sums[k], out=scaled_mass)
         np.multiply(scaled_mass[:, None], pi[k], out=joint)
+
+    _push_forward(mdp.state_major_forward_matrix, D, joint, state_action, mix, H, discount, start)
+    return Occupancy(state_action @ np.ones(A), state_action)
+
+
+def _push_forward(forward, D, joint, total, mix, H: int, discount: float, entering) -> None:
+    """Add ``discount**t * joint_t`` to ``total`` for t < H, in place.
+
+    ``mix(t)`` writes the state-action mass ``joint`` of step t from the state mass ``D``;
+    ``D`` then becomes ``forward @ joint`` plus the mass ``entering[t + 1]`` (when given
+    for every step).
+    """
+    flat = joint.reshape(forward.shape[1], *D.shape[1:])
+    scaled = np.empty_like(joint) if discount != 1.0 else None
+    weight = 1.0
+    for t in range(H):
+        mix(t)
         if weight == 1.0:  # weight * joint is joint itself
-            state_action += joint
+            total += joint
         else:
             np.multiply(joint, weight, out=scaled)
-            state_action += scaled
+            total += scaled
         if t + 1 < H:
-            product_into(forward, joint.reshape(-1), D)
-            if len(start) > 1:
-                D += start[t + 1]
+            product_into(forward, flat, D)
+            if len(entering) > 1:
+                D += entering[t + 1]
         weight *= discount
-    return Occupancy(state_action @ np.ones(A), state_action)
 
 
 def feature_expectations(
